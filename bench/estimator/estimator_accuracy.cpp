@@ -4,13 +4,20 @@
 //
 //   estimator_accuracy [--seeds N] [--first-seed S] [--protocols a,b,...]
 //                      [--variant normal|magfree|disturb] [--duration-s S] [--config FILE]
+//                      [--detail] [--dump DIR] [--ideal-joints]
+//
+// --detail prints, per trial, the worst joint angles of the repeatability protocols (estimated and
+// reference range), the per-cycle PIP ranges of rapid and the per-contact distances of pinch.
+// --dump writes the estimates and the reference of each trial to DIR (CSV) for a closer look.
 //
 // Prints one line per trial with its key metric, then mean ± SD per protocol. For the `free`
 // protocol the fingertip RMS is also reported per minute (divergence check of long runs).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <string>
@@ -18,7 +25,9 @@
 
 #include "handkin/estimator/estimator_params.h"
 #include "handkin/estimator/hand_estimator.h"
+#include "handkin/eval/metrics.h"
 #include "handkin/eval/score.h"
+#include "handkin/io/table_csv.h"
 #include "handkin/sim/simulator.h"
 
 using namespace handkin;
@@ -46,13 +55,52 @@ double metric(const std::vector<eval::Metric>& m, const std::string& name) {
   return std::nan("");
 }
 
+void print_detail(const std::string& protocol, const eval::Trial& trial) {
+  const auto& ref = *trial.ref;
+  if (protocol == "flat_repeat" || protocol == "mold_repeat") {
+    const auto w =
+        eval::phase_windows(trial.meta, protocol == "flat_repeat" ? "flat" : "clench", trial.t0_ns);
+    const auto re = eval::repeatability(trial.est, w);
+    const auto rr = eval::repeatability(ref, w);
+    if (!re || !rr) return;
+    std::vector<std::pair<double, std::string>> v;
+    for (const auto& a : re->angles) {
+      double r = std::nan("");
+      for (const auto& b : rr->angles)
+        if (b.column == a.column) r = b.range_deg;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s %.2f (ref %.2f)", a.column.c_str(), a.range_deg, r);
+      v.emplace_back(a.range_deg, buf);
+    }
+    std::sort(v.rbegin(), v.rend());
+    std::printf("    worst:");
+    for (std::size_t i = 0; i < std::min<std::size_t>(10, v.size()); ++i)
+      std::printf("  %s", v[i].second.c_str());
+    std::printf("\n");
+  } else if (protocol == "rapid") {
+    const auto d = eval::dynamic_range(trial.est, ref, trial.alignment);
+    if (!d) return;
+    std::printf("    cycles est-ref (deg):");
+    for (const auto& c : d->cycles) std::printf(" %+.1f", c.est_range_deg - c.ref_range_deg);
+    std::printf("\n");
+  } else if (protocol == "pinch") {
+    const auto w = eval::phase_windows(trial.meta, "contact", trial.t0_ns);
+    const auto p = eval::pinch_contact(trial.est, &ref, &trial.alignment, w);
+    if (!p) return;
+    std::printf("    contacts est (ref) mm:");
+    for (const auto& c : p->contacts) std::printf(" %.1f(%.1f)", c.est_rms_mm, c.ref_rms_mm);
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int seeds = 5, first_seed = 1;
   std::vector<std::string> protocols = {"flexion",     "circles",     "pinch",
                                         "flat_repeat", "mold_repeat", "rapid"};
-  std::string variant = "normal", config;
+  std::string variant = "normal", config, dump;
+  bool detail = false, ideal_joints = false;
   double duration_s = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -69,6 +117,12 @@ int main(int argc, char** argv) {
       duration_s = std::stod(next());
     else if (a == "--config")
       config = next();
+    else if (a == "--ideal-joints")
+      ideal_joints = true;
+    else if (a == "--detail")
+      detail = true;
+    else if (a == "--dump")
+      dump = next();
     else {
       std::fprintf(stderr, "unknown argument %s\n", a.c_str());
       return 2;
@@ -85,6 +139,7 @@ int main(int argc, char** argv) {
       o.protocol = protocol;
       o.seed = static_cast<std::uint64_t>(seed);
       o.magnetic_disturbance = variant == "disturb";
+      o.ideal_joints = ideal_joints;
       if (duration_s > 0) o.duration_s = duration_s;
       const sim::SimRecording rec = sim::simulate(o);
       const auto t_start = std::chrono::steady_clock::now();
@@ -131,6 +186,14 @@ int main(int argc, char** argv) {
           variant.c_str(), protocol.c_str(), seed, key_metric(protocol), k, tip_sum / tip_n,
           metric(m, "index_tip_rms_norm_mm"), metric(m, "thumb_tip_rms_norm_mm"),
           metric(m, "joint_rms_mean_deg"), metric(m, "gyr_saturated_share"), dur / run_s);
+      if (detail) print_detail(protocol, trial);
+      if (!dump.empty()) {
+        std::filesystem::create_directories(dump);
+        const std::string base =
+            dump + "/" + variant + "_" + protocol + "_" + std::to_string(seed) + "_";
+        io::write_table(trial.est, base + "est.csv");
+        io::write_table(*trial.ref, base + "ref.csv");
+      }
       if (protocol == "free") {
         // Per-minute RMS of the index tip: no divergence means no growth.
         const auto& ref = *trial.ref;

@@ -38,11 +38,13 @@ std::vector<Entry> entries(EstimatorParams& p) {
   auto& f = p.finger;
   num("finger", "gyr_noise_rad_s_sqrt_hz", &f.gyr_noise_rad_s_sqrt_hz, R::kPositive);
   num("finger", "gyr_bias_rw_rad_s2_sqrt_hz", &f.gyr_bias_rw_rad_s2_sqrt_hz, R::kNonNegative);
+  num("finger", "gyr_motion_noise_rad_sqrt_rad", &f.gyr_motion_noise_rad_sqrt_rad, R::kNonNegative);
   num("finger", "acc_noise_m_s2", &f.acc_noise_m_s2, R::kPositive);
   num("finger", "acc_gate_m_s2", &f.acc_gate_m_s2, R::kPositive);
   num("finger", "acc_gyr_gate_rad_s", &f.acc_gyr_gate_rad_s, R::kPositive);
   num("finger", "acc_gate_weight", &f.acc_gate_weight, R::kNonNegative);
   flag("finger", "acc_lever_arm", &f.acc_lever_arm);
+  num("finger", "acc_dynamic_weight", &f.acc_dynamic_weight, R::kNonNegative);
   num("finger", "mag_noise_ut", &f.mag_noise_ut, R::kPositive);
   num("finger", "mag_gate_ut", &f.mag_gate_ut, R::kPositive);
   num("finger", "mag_dip_gate_deg", &f.mag_dip_gate_deg, R::kPositive);

@@ -14,6 +14,62 @@ constexpr double kGravity = 9.81;
 /// Index of the bias block of sensor s in the error state (in 3-blocks).
 constexpr int bias_block(int s) { return 3 + s; }
 
+/// Below this squared angle (0.25 rad) exp and Jr use their Taylor series (truncation error
+/// < 1e-12 relative), which saves the trigonometry at the small rotations of one step.
+constexpr double kSeriesAngleSq = 0.0625;
+
+/// exp(theta) as a quaternion (model/rotation.h quat_exp, series at small angles).
+Quatd exp_step(const Vec3d& theta) {
+  const double a2 = theta.squaredNorm();
+  if (a2 >= kSeriesAngleSq) return quat_exp<double>(theta);
+  // cos(a/2) and sin(a/2)/a in powers of x = a^2 / 4.
+  const double x = 0.25 * a2;
+  const double w = 1.0 - x / 2.0 * (1.0 - x / 12.0 * (1.0 - x / 30.0 * (1.0 - x / 56.0)));
+  const double sa = 0.5 * (1.0 - x / 6.0 * (1.0 - x / 20.0 * (1.0 - x / 42.0 * (1.0 - x / 72.0))));
+  return Quatd(w, sa * theta.x(), sa * theta.y(), sa * theta.z());
+}
+
+/// Right Jacobian Jr(theta) = I - (1 - cos a)/a^2 [theta]x + (a - sin a)/a^3 [theta]x^2
+/// (model/rotation.h right_jacobian, series at small angles).
+Mat3d jr_step(const Vec3d& theta) {
+  const double a2 = theta.squaredNorm();
+  if (a2 >= kSeriesAngleSq) return right_jacobian<double>(theta);
+  const double c1 =
+      0.5 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0 * (1.0 - a2 / 90.0))));
+  const double c2 =
+      (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0 * (1.0 - a2 / 110.0)))) / 6.0;
+  const Mat3d K = skew(theta);
+  // [theta]x^2 = theta theta^T - a^2 I.
+  Mat3d J = c2 * (theta * theta.transpose());
+  J.diagonal().array() += 1.0 - c2 * a2;
+  J -= c1 * K;
+  return J;
+}
+
+/// What one step needs of each sensor's rotation theta_s: exp(theta_s), its matrix and Jr.
+struct StepRotations {
+  std::array<Quatd, kFingerSensors> e;
+  std::array<Mat3d, kFingerSensors> R;
+  std::array<Mat3d, kFingerSensors> Jr;
+  explicit StepRotations(const std::array<Vec3d, kFingerSensors>& theta) {
+    for (int s = 0; s < kFingerSensors; ++s) {
+      e[s] = exp_step(theta[s]);
+      R[s] = e[s].toRotationMatrix();
+      Jr[s] = jr_step(theta[s]);
+    }
+  }
+};
+
+/// The rotation blocks of Phi and G for joint j (see transition()): Phi_jj = Rc^T,
+/// Bp = Rc^T R_j^T Jl(theta_j) dt with Jl(theta) = Jr(theta)^T, Bc = -Jr(theta_{j+1}) dt.
+void joint_blocks(const StepRotations& r, const Quatd& q_j, int j, double dt, Mat3d* RcT, Mat3d* Bp,
+                  Mat3d* Bc) {
+  *RcT = r.R[j + 1].transpose();
+  const Mat3d RjT = q_j.toRotationMatrix().transpose();
+  *Bp = (*RcT * RjT) * (r.Jr[j].transpose() * dt);
+  *Bc = -dt * r.Jr[j + 1];
+}
+
 }  // namespace
 
 FingerGeometry FingerGeometry::from_model(const FingerModel& finger, bool thumb) {
@@ -50,10 +106,8 @@ Quatd FingerFilter::q_H_seg(int k) const {
 void FingerFilter::propagate(std::array<Quatd, 3>& q,
                              const std::array<Vec3d, kFingerSensors>& theta) {
   // q_pc' = exp(theta_p)^-1 q_pc exp(theta_c): each body turns by theta in its own axes.
-  for (int j = 0; j < 3; ++j) {
-    q[j] = (quat_exp<double>(theta[j]).conjugate() * q[j] * quat_exp<double>(theta[j + 1]))
-               .normalized();
-  }
+  const StepRotations r(theta);
+  for (int j = 0; j < 3; ++j) q[j] = (r.e[j].conjugate() * q[j] * r.e[j + 1]).normalized();
 }
 
 void FingerFilter::transition(const std::array<Quatd, 3>& q,
@@ -61,12 +115,10 @@ void FingerFilter::transition(const std::array<Quatd, 3>& q,
                               FingerMat* Phi, Eigen::Matrix<double, 9, 12>* G) {
   if (Phi) Phi->setIdentity();
   if (G) G->setZero();
+  const StepRotations r(theta);
   for (int j = 0; j < 3; ++j) {
-    const Mat3d RcT = quat_exp<double>(theta[j + 1]).toRotationMatrix().transpose();
-    const Mat3d RjT = q[j].toRotationMatrix().transpose();
-    // Jl(theta) = Jr(-theta).
-    const Mat3d Bp = RcT * RjT * right_jacobian<double>(-theta[j]) * dt;
-    const Mat3d Bc = -right_jacobian<double>(theta[j + 1]) * dt;
+    Mat3d RcT, Bp, Bc;
+    joint_blocks(r, q[j], j, dt, &RcT, &Bp, &Bc);
     if (Phi) {
       Phi->block<3, 3>(3 * j, 3 * j) = RcT;
       Phi->block<3, 3>(3 * j, 3 * bias_block(j)) = Bp;
@@ -153,14 +205,17 @@ void FingerFilter::step(const FingerInput& in) {
   if (p_.constraints_every_instant || any_acc) constraint_updates_();
 }
 
-Vec3d FingerFilter::at_joint_(int s, int j, const Vec3d& f_imu) const {
+Vec3d FingerFilter::at_joint_(int s, int j, const Vec3d& f_imu, double* dyn) const {
+  if (dyn) *dyn = 0.0;
   if (!p_.acc_lever_arm) return f_imu;
   // Lever arm from the joint centre to the IMU in the body's axes, m.
   const Vec3d r =
       (s == j ? (g_.p_seg_imu_mm[s] - g_.joint_in_parent_mm[j]) : g_.p_seg_imu_mm[s]) * kMmToM;
   const Vec3d w = s_.gyr_last_rad_s[s] - s_.bias_rad_s[s];
   const Vec3d& a = s_.alpha_rad_s2[s];
-  return f_imu - (a.cross(r) + w.cross(w.cross(r)));
+  const Vec3d c = a.cross(r) + w.cross(w.cross(r));
+  if (dyn) *dyn = c.norm();
+  return f_imu - c;
 }
 
 void FingerFilter::initialise_(const FingerInput& in) {
@@ -253,45 +308,54 @@ void FingerFilter::time_update_(const FingerInput& in) {
     const bool clipped = (in.has_gyr[s] && in.gyr_clipped[s]) || s_.clipped_last[s];
     const double n = clipped ? p_.clip_rate_noise_rad_s_sqrt_hz : p_.gyr_noise_rad_s_sqrt_hz;
     noise_var[s] = n * n / dt;
+    // Scale-factor / misalignment errors: angle variance k^2 |theta| per step, as a rate
+    // variance (G carries dt).
+    if (p_.gyr_motion_noise_rad_sqrt_rad > 0.0) {
+      const double k = p_.gyr_motion_noise_rad_sqrt_rad;
+      noise_var[s] += k * k * theta[s].norm() / (dt * dt);
+    }
     if (in.has_gyr[s]) s_.clipped_last[s] = in.gyr_clipped[s];
   }
 
-  // Phi and G from the state before the step, then the nominal propagation.
-  FingerMat Phi;
-  Eigen::Matrix<double, 9, 12> G;
-  transition(s_.q, theta, dt, &Phi, &G);
-  propagate(s_.q, theta);
+  // The blocks of Phi and G from the state before the step, then the nominal propagation
+  // (each sensor's exp and Jr computed once for both of its joints).
+  const StepRotations r(theta);
+  std::array<Mat3d, 3> RcT, Bp, Bc;
+  for (int j = 0; j < 3; ++j) joint_blocks(r, s_.q[j], j, dt, &RcT[j], &Bp[j], &Bc[j]);
+  for (int j = 0; j < 3; ++j) s_.q[j] = (r.e[j].conjugate() * s_.q[j] * r.e[j + 1]).normalized();
 
-  // P' = Phi P Phi^T + Q, using the block structure: only the rotation rows/columns change.
+  // P' = Phi P Phi^T + Q with the block structure of Phi: the bias rows are the identity, so
+  // A = (Phi P) restricted to the rotation rows (9 x 21) gives P'_tb = A_b directly and
+  // P'_tt = A Phi_t^T (9 x 9); P'_bb is unchanged.
   FingerMat& P = s_.P;
-  FingerMat T = P;  // T = Phi P
+  Eigen::Matrix<double, 9, kFingerErrorDim> A;
   for (int j = 0; j < 3; ++j) {
-    auto rows = T.middleRows<3>(3 * j);
-    rows = Phi.block<3, 3>(3 * j, 3 * j).lazyProduct(P.middleRows<3>(3 * j));
-    rows +=
-        Phi.block<3, 3>(3 * j, 3 * bias_block(j)).lazyProduct(P.middleRows<3>(3 * bias_block(j)));
-    rows += Phi.block<3, 3>(3 * j, 3 * bias_block(j + 1))
-                .lazyProduct(P.middleRows<3>(3 * bias_block(j + 1)));
+    auto rows = A.middleRows<3>(3 * j);
+    rows = RcT[j].lazyProduct(P.middleRows<3>(3 * j));
+    rows += Bp[j].lazyProduct(P.middleRows<3>(3 * bias_block(j)));
+    rows += Bc[j].lazyProduct(P.middleRows<3>(3 * bias_block(j + 1)));
   }
-  P = T;  // P = T Phi^T
+  Eigen::Matrix<double, 9, 9> Ptt;
   for (int j = 0; j < 3; ++j) {
-    auto cols = P.middleCols<3>(3 * j);
-    cols = T.middleCols<3>(3 * j).lazyProduct(Phi.block<3, 3>(3 * j, 3 * j).transpose());
-    cols += T.middleCols<3>(3 * bias_block(j))
-                .lazyProduct(Phi.block<3, 3>(3 * j, 3 * bias_block(j)).transpose());
-    cols += T.middleCols<3>(3 * bias_block(j + 1))
-                .lazyProduct(Phi.block<3, 3>(3 * j, 3 * bias_block(j + 1)).transpose());
+    auto cols = Ptt.middleCols<3>(3 * j);
+    cols = A.middleCols<3>(3 * j).lazyProduct(RcT[j].transpose());
+    cols += A.middleCols<3>(3 * bias_block(j)).lazyProduct(Bp[j].transpose());
+    cols += A.middleCols<3>(3 * bias_block(j + 1)).lazyProduct(Bc[j].transpose());
   }
-  // Q: rate noise through G (correlated between neighbouring joints), bias random walk.
-  Eigen::Matrix<double, 9, 9> Qtt = Eigen::Matrix<double, 9, 9>::Zero();
+  // Q: rate noise through G (G_j,s: Bp for s = j, Bc for s = j + 1; correlated between
+  // neighbouring joints), bias random walk.
   for (int s = 0; s < kFingerSensors; ++s) {
-    const auto Gs = G.middleCols<3>(3 * s);
-    Qtt.noalias() += noise_var[s] * Gs.lazyProduct(Gs.transpose());
+    // Rows of the joints that sensor s drives: j = s - 1 (as child, Bc) and j = s (parent, Bp).
+    Eigen::Matrix<double, 9, 3> Gs = Eigen::Matrix<double, 9, 3>::Zero();
+    if (s >= 1) Gs.middleRows<3>(3 * (s - 1)) = Bc[s - 1];
+    if (s <= 2) Gs.middleRows<3>(3 * s) = Bp[s];
+    Ptt.noalias() += noise_var[s] * Gs.lazyProduct(Gs.transpose());
   }
-  P.topLeftCorner<9, 9>() += Qtt;
+  P.topLeftCorner<9, 9>() = 0.5 * (Ptt + Ptt.transpose());
+  P.topRightCorner<9, 12>() = A.rightCols<12>();
+  P.bottomLeftCorner<12, 9>() = A.rightCols<12>().transpose();
   const double qb = p_.gyr_bias_rw_rad_s2_sqrt_hz * p_.gyr_bias_rw_rad_s2_sqrt_hz * dt;
   P.bottomRightCorner<12, 12>().diagonal().array() += qb;
-  P = 0.5 * (P + P.transpose()).eval();
 }
 
 template <int M, int W>
@@ -347,8 +411,9 @@ void FingerFilter::acc_updates_(const FingerInput& in) {
       ++d.acc_rejected_step;
       continue;
     }
-    const Vec3d fp = at_joint_(sp, j, in.acc_m_s2[sp]);
-    const Vec3d fc = at_joint_(sc, j, in.acc_m_s2[sc]);
+    double dyn_p, dyn_c;
+    const Vec3d fp = at_joint_(sp, j, in.acc_m_s2[sp], &dyn_p);
+    const Vec3d fc = at_joint_(sc, j, in.acc_m_s2[sc], &dyn_c);
     const double e = std::abs(fp.norm() - fc.norm());
     if (e >= p_.acc_gate_m_s2) {  // eq. 27
       ++d.acc_rejected_magnitude;
@@ -358,7 +423,8 @@ void FingerFilter::acc_updates_(const FingerInput& in) {
     Mat3d Hj;
     const Vec3d h = acc_pair_model(s_.q[j], fc, &Hj);
     const double ke = p_.acc_gate_weight * e;
-    const Mat3d R = (var0 + ke * ke) * Mat3d::Identity();
+    const double kd = p_.acc_dynamic_weight * (dyn_p + dyn_c);
+    const Mat3d R = (var0 + ke * ke + kd * kd) * Mat3d::Identity();
     update_<3, 3>(fp - h, Hj, 3 * j, R);
     ++d.acc_accepted;
     ++d.acc_accepted_step;

@@ -63,12 +63,22 @@ struct FingerFilterParams {
   // --- process (eq. 4, 20) ---
   double gyr_noise_rad_s_sqrt_hz = 5e-4;     ///< gyroscope white noise density (Table 1 e_omega)
   double gyr_bias_rw_rad_s2_sqrt_hz = 1e-4;  ///< bias random-walk density (Table 1 e_b)
+  /// Rotation noise that grows with the angle turned (the gyroscope's scale-factor and
+  /// axis-misalignment errors, which white noise does not cover): each step adds the variance
+  /// k^2 |theta_s| (rad^2) on every axis of sensor s's rotation, theta_s its rotation over the
+  /// step (rad), k in rad/sqrt(rad). 0: off (handkin; the paper has no such term).
+  double gyr_motion_noise_rad_sqrt_rad = 0.0;
   // --- accelerometer pairs (eq. 23, 26-28) ---
   double acc_noise_m_s2 = 4e-2;      ///< 1-sigma of one accelerometer sample (Table 1 e_a)
   double acc_gate_m_s2 = 1.0;        ///< eq. 27 epsilon_a: max ||f_p| - |f_c||, m/s^2
   double acc_gyr_gate_rad_s = 20.0;  ///< eq. 28 epsilon_b: max |w| of either body, rad/s
   double acc_gate_weight = 1.0;      ///< k: sigma added per m/s^2 of gate error (-)
   bool acc_lever_arm = true;         ///< move both vectors to the joint centre
+  /// Uncertainty of the lever-arm terms: sigma added per m/s^2 of the moved-away dynamic
+  /// acceleration |alpha x r + w x (w x r)| of parent plus child (-). It covers the lag of the
+  /// angular acceleration (a difference of gyroscope samples), the gyroscope's errors in w^2 r
+  /// and the lever arms' errors. 0: off (handkin; the paper has no such term).
+  double acc_dynamic_weight = 0.0;
   // --- magnetometer pair (eq. 24, 26, 27) ---
   double mag_noise_ut = 0.5;      ///< 1-sigma of one magnetometer sample, µT
   double mag_gate_ut = 2.0;       ///< eq. 27 for the field: max ||m_H| - |m_D||, µT
@@ -220,7 +230,9 @@ class FingerFilter {
   template <int M, int W>
   void update_(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, W>& Hb, int c0,
                const Eigen::Matrix<double, M, M>& R);
-  Vec3d at_joint_(int s, int j, const Vec3d& f_imu) const;
+  /// The specific force of sensor s moved to the centre of joint j; `dyn` (if given) receives
+  /// the norm of the removed dynamic term, m/s^2.
+  Vec3d at_joint_(int s, int j, const Vec3d& f_imu, double* dyn = nullptr) const;
 
   FingerGeometry g_;
   FingerFilterParams p_;
