@@ -150,5 +150,68 @@ TEST(FingerFilter, RejectsTimeGoingBackwards) {
   EXPECT_THROW(f.step(in), std::invalid_argument);
 }
 
+// A finger at rest (all specific forces equal, no rotation) for the covariance tests below.
+FingerInput rest_input(std::int64_t t_ns) {
+  FingerInput in;
+  in.t_ns = t_ns;
+  for (int s = 0; s < kFingerSensors; ++s) {
+    in.has_gyr[s] = in.has_acc[s] = true;
+    in.acc_m_s2[s] = Vec3d(9.81, 0, 0);
+    in.gyr_rad_s[s].setZero();
+  }
+  return in;
+}
+
+double rotation_trace(const FingerFilter& f) { return f.state().P.topLeftCorner<9, 9>().trace(); }
+
+// gyr_motion_noise: the rotation covariance grows by k^2 |theta| per axis of each joint the
+// turning sensor drives (two joints for a medial segment: 6 k^2 |theta| in the trace), and not
+// at all without rotation.
+TEST(FingerFilter, MotionNoiseGrowsWithTheAngleTurned) {
+  const double k = 0.02, dt = 0.005;
+  auto growth = [&](double k_, double w) {
+    FingerFilterParams p;
+    p.gyr_motion_noise_rad_sqrt_rad = k_;
+    FingerFilter f(FingerGeometry{}, p);
+    f.step(rest_input(0));
+    const double before = rotation_trace(f);
+    FingerInput in = rest_input(static_cast<std::int64_t>(dt * 1e9));
+    in.has_acc.fill(false);  // time update only
+    in.gyr_rad_s[2] = Vec3d(0, 0, w);
+    f.step(in);
+    return rotation_trace(f) - before;
+  };
+  EXPECT_NEAR(growth(k, 0.0), growth(0.0, 0.0), 1e-15);
+  for (double w : {4.0, 10.0, 20.0}) {
+    const double theta = 0.5 * w * dt;  // trapezoid from the rest sample
+    const double extra = growth(k, w) - growth(0.0, w);
+    EXPECT_NEAR(extra, 6.0 * k * k * theta, 0.02 * 6.0 * k * k * theta) << "w " << w;
+  }
+}
+
+// acc_dynamic_weight: during a rotation the lever-arm terms are uncertain, so an accelerometer
+// pair update reduces the covariance less; at rest (no dynamic term) nothing changes.
+TEST(FingerFilter, AccDynamicWeightLowersTheGainDuringRotation) {
+  FingerGeometry g;
+  for (int s = 1; s < kFingerSensors; ++s) g.p_seg_imu_mm[s] = Vec3d(5, 20, 0);
+  auto after_update = [&](double weight, double w) {
+    FingerFilterParams p;
+    p.acc_dynamic_weight = weight;
+    p.mcp_pro_sigma_deg = p.ip_abd_sigma_deg = p.ip_pro_sigma_deg = 1e3;  // constraints ~off
+    FingerFilter f(g, p);
+    f.step(rest_input(0));
+    // The whole finger turns about the flexion axis together with the hand (no relative
+    // motion): both specific forces see the same centripetal term at their lever arms.
+    FingerInput in = rest_input(5'000'000);
+    for (int s = 0; s < kFingerSensors; ++s) in.gyr_rad_s[s] = Vec3d(0, 0, w);
+    f.step(in);
+    in.t_ns += 5'000'000;
+    f.step(in);
+    return f.state().P.block<3, 3>(0, 0).trace();
+  };
+  EXPECT_NEAR(after_update(0.5, 0.0), after_update(0.0, 0.0), 1e-15);
+  EXPECT_GT(after_update(0.5, 6.0), 1.15 * after_update(0.0, 6.0));  // measured 1.25x
+}
+
 }  // namespace
 }  // namespace handkin
