@@ -1,4 +1,5 @@
 // handkin run --model MODEL.yaml --out EST.csv [--config estimator.yaml] REC_DIR (SPEC §5-6).
+#include <csignal>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,10 @@ Action add_run_command(CLI::App& root) {
       ->required();
   return [opt] {
     const HandModel model = io::read_model(opt->model);
+    // Writing to standard output: a reader that closes the pipe early (`| head`) must end the
+    // run cleanly (exit status 0, no message), whatever SIGPIPE disposition was inherited, so
+    // SIGPIPE is ignored and run_recording turns EPIPE into a clean stop.
+    if (opt->out == "-") std::signal(SIGPIPE, SIG_IGN);
     EstimatorParams params;
     if (!opt->config.empty()) params = read_estimator_params(opt->config);
     try {

@@ -7,6 +7,12 @@ format: handkin-estimator/1
 # (the paper's LSM330DLC, 2000 deg/s; <= 0: no clipping detection).
 default_gyr_range_dps: 2000
 
+# A sensor whose gyroscope has delivered no sample for longer than this is silent: its finger
+# (the hand IMU: the hand filter and every finger) restarts and re-initialises when all its
+# sensors are back; a gap of all sensors longer than this restarts every filter, s (> 0;
+# 20 samples at 200 Hz; docs/estimator.md "Faults").
+sensor_timeout_s: 0.1
+
 finger:   # one relative-orientation filter per finger and thumb (estimator/.../finger_filter.h)
   gyr_noise_rad_s_sqrt_hz: 5.0e-4       # Table 1 e_omega (5e-4), read as a density; LSM330DLC datasheet 0.03 dps/sqrt(Hz)
   gyr_bias_rw_rad_s2_sqrt_hz: 1.0e-4    # Table 1 e_b (1e-4), read as the bias random-walk density

@@ -35,6 +35,7 @@ std::vector<Entry> entries(EstimatorParams& p) {
   };
   using R = Rule;
   num("", "default_gyr_range_dps", &p.default_gyr_range_dps, R::kAny);
+  num("", "sensor_timeout_s", &p.sensor_timeout_s, R::kPositive);
   auto& f = p.finger;
   num("finger", "gyr_noise_rad_s_sqrt_hz", &f.gyr_noise_rad_s_sqrt_hz, R::kPositive);
   num("finger", "gyr_bias_rw_rad_s2_sqrt_hz", &f.gyr_bias_rw_rad_s2_sqrt_hz, R::kNonNegative);

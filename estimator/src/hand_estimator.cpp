@@ -1,6 +1,7 @@
 #include "handkin/estimator/hand_estimator.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -59,6 +60,10 @@ HandEstimator::HandEstimator(const HandModel& model, const EstimatorParams& para
     for (const auto& p : problems) msg += "\n  " + p;
     throw std::invalid_argument(msg);
   }
+  if (!(params.sensor_timeout_s > 0.0) || !std::isfinite(params.sensor_timeout_s))
+    throw std::invalid_argument("EstimatorParams::sensor_timeout_s must be > 0, found " +
+                                std::to_string(params.sensor_timeout_s));
+  timeout_ns_ = static_cast<std::int64_t>(std::llround(params.sensor_timeout_s * 1e9));
   const double range_dps = info.gyr_range_dps.value_or(params.default_gyr_range_dps);
   clip_threshold_rad_s_ =
       range_dps > 0.0 ? (1.0 - params.finger.clip_margin) * range_dps * kRadPerDeg : 0.0;
@@ -75,6 +80,9 @@ HandEstimator::HandEstimator(const HandModel& model, const EstimatorParams& para
   }
   for (Finger f : kAllFingers) {
     if (!model.has_finger(f)) continue;
+    std::uint32_t& m = finger_mask_[static_cast<int>(f)];
+    m = 1u << kHandSensor;
+    for (int k = 0; k < 3; ++k) m |= 1u << sensor_id(f, k);
     fingers_[static_cast<int>(f)].emplace(
         FingerGeometry::from_model(model.finger(f), f == Finger::kThumb), params.finger);
   }
@@ -145,11 +153,138 @@ void HandEstimator::finish() {
   if (s_.have_time) process_instant_();
 }
 
+static std::string seconds_text(std::int64_t dt_ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", static_cast<double>(dt_ns) * 1e-9);
+  return buf;
+}
+
+void HandEstimator::check_silence_(std::int64_t t) {
+  // A gap in the timestamps of all sensors (no instant at all for longer than the timeout).
+  const bool gap = s_.have_instant && t - s_.t_prev_instant_ns > timeout_ns_;
+  if (gap) {
+    ++s_.gaps;
+    io::warn("no samples from any sensor between " + std::to_string(s_.t_prev_instant_ns) +
+             " ns and " + std::to_string(t) + " ns (a gap of " +
+             seconds_text(t - s_.t_prev_instant_ns) + ", more than sensor_timeout_s = " +
+             seconds_text(timeout_ns_) + "): the hand and finger filters restart after it");
+  }
+  s_.have_instant = true;
+  s_.t_prev_instant_ns = t;
+  // Sensors whose gyroscope silence (going on, or ending at this instant) exceeds the timeout.
+  // (Only sensors of the model have pending samples.)
+  std::uint32_t stale = 0;
+  for (SensorId id = 0; id < kNumSensors; ++id) {
+    const std::uint32_t bit = 1u << id;
+    const bool here = s_.pending_has[id] && s_.pending[id].has_gyr;
+    if ((s_.gyr_seen & bit) && t - s_.last_gyr_ns[id] > timeout_ns_) {
+      stale |= bit;
+      const bool hand = id == kHandSensor;
+      if (!here && !(s_.silent & bit)) {
+        s_.silent |= bit;
+        io::warn(
+            "sensor " + sensor_name(id) + " silent: no gyroscope sample since " +
+            std::to_string(s_.last_gyr_ns[id]) + " ns (more than sensor_timeout_s = " +
+            seconds_text(timeout_ns_) + " at " + std::to_string(t) + " ns); " +
+            (hand ? std::string("the hand filter and every finger restart (no rows while "
+                                "the hand IMU is silent)")
+                  : std::string(finger_name(sensor_finger(id))) + " is invalid until it returns"));
+      } else if (here && ((s_.silent & bit) || !gap)) {
+        io::warn("sensor " + sensor_name(id) + " back at " + std::to_string(t) +
+                 " ns after a silence of " + seconds_text(t - s_.last_gyr_ns[id]) + "; " +
+                 (hand ? std::string("the hand filter and the fingers re-initialise")
+                       : std::string(finger_name(sensor_finger(id))) + " re-initialises"));
+      }
+    }
+    if (here) {
+      s_.silent &= ~bit;
+      s_.gyr_seen |= bit;
+      s_.last_gyr_ns[id] = t;
+    }
+  }
+  if (!stale) return;
+  if ((stale & 1u) && hand_.initialised()) restart_hand_();
+  for (int f = 0; f < kNumFingers; ++f)
+    if ((stale & finger_mask_[f]) && fingers_[f] && fingers_[f]->initialised()) restart_finger_(f);
+}
+
+void HandEstimator::restart_finger_(int f) {
+  FingerFilter& ff = *fingers_[f];
+  const FingerFilterState& old = ff.state();
+  auto& c = s_.finger_carry[f];
+  c.pending = true;
+  c.t_lost_ns = old.t_ns;
+  c.bias_rad_s = old.bias_rad_s;
+  c.P_bias = old.P.bottomRightCorner<3 * kFingerSensors, 3 * kFingerSensors>();
+  FingerFilterState fresh;
+  fresh.diagnostics = old.diagnostics;
+  ff.set_state(fresh);
+  ++s_.finger_restarts;
+  s_.carry_pending = true;
+}
+
+void HandEstimator::restart_hand_() {
+  const HandFilterState& old = hand_.state();
+  auto& c = s_.hand_carry;
+  c.pending = true;
+  c.t_lost_ns = old.t_ns;
+  c.bias_rad_s[0] = old.bias_rad_s;
+  c.P_bias.topLeftCorner<3, 3>() = old.P.block<3, 3>(3, 3);
+  c.p_G_m = old.p_G_m;
+  HandFilterState fresh;
+  fresh.diagnostics = old.diagnostics;
+  hand_.set_state(fresh);
+  ++s_.hand_restarts;
+  s_.carry_pending = true;
+}
+
+void HandEstimator::apply_carry_() {
+  bool still = false;
+  for (int f = 0; f < kNumFingers; ++f) {
+    auto& c = s_.finger_carry[f];
+    if (!c.pending) continue;
+    if (!fingers_[f]->initialised()) {
+      still = true;
+      continue;
+    }
+    c.pending = false;
+    // The biases survive the silence; their variance grows by the random walk over it.
+    FingerFilterState st = fingers_[f]->state();
+    const double gap_s = static_cast<double>(st.t_ns - c.t_lost_ns) * 1e-9;
+    const double rw = params_.finger.gyr_bias_rw_rad_s2_sqrt_hz;
+    st.bias_rad_s = c.bias_rad_s;
+    st.P.bottomLeftCorner<3 * kFingerSensors, 9>().setZero();
+    st.P.topRightCorner<9, 3 * kFingerSensors>().setZero();
+    st.P.bottomRightCorner<3 * kFingerSensors, 3 * kFingerSensors>() = c.P_bias;
+    st.P.bottomRightCorner<3 * kFingerSensors, 3 * kFingerSensors>().diagonal().array() +=
+        rw * rw * gap_s;
+    fingers_[f]->set_state(st);
+  }
+  auto& c = s_.hand_carry;
+  if (c.pending && hand_.initialised()) {
+    c.pending = false;
+    HandFilterState st = hand_.state();
+    const double gap_s = static_cast<double>(st.t_ns - c.t_lost_ns) * 1e-9;
+    const double rw = params_.hand.gyr_bias_rw_rad_s2_sqrt_hz;
+    st.bias_rad_s = c.bias_rad_s[0];
+    st.P.block<3, 3>(3, 0).setZero();
+    st.P.block<3, 3>(0, 3).setZero();
+    st.P.block<3, 3>(3, 6).setZero();
+    st.P.block<3, 3>(6, 3).setZero();
+    st.P.block<3, 3>(3, 3) = c.P_bias.topLeftCorner<3, 3>();
+    st.P.block<3, 3>(3, 3).diagonal().array() += rw * rw * gap_s;
+    st.p_G_m = c.p_G_m;
+    hand_.set_state(st);
+  }
+  s_.carry_pending = still || c.pending;
+}
+
 void HandEstimator::process_instant_() {
   bool any = false;
   for (bool b : s_.pending_has) any |= b;
   if (!any) return;
   const std::int64_t t = s_.t_last_ns;
+  check_silence_(t);
 
   // Sensor-to-segment: corrected readings in segment axes (hand: H axes).
   struct Conv {
@@ -208,6 +343,7 @@ void HandEstimator::process_instant_() {
     if (present) ff->step(in);
   }
 
+  if (s_.carry_pending) apply_carry_();
   const bool hand_gyr = s_.pending_has[kHandSensor] && s_.pending[kHandSensor].has_gyr;
   s_.pending_has.fill(false);
   if (hand_gyr) emit_(t);

@@ -1,4 +1,6 @@
 // `handkin run`: the batch and streaming driver of HandEstimator (the same code path).
+#include <cerrno>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -37,11 +39,28 @@ void run_recording(const HandModel& model, const EstimatorParams& params,
                  : std::make_unique<io::TableCsvWriter>(out_csv_or_dash, est.columns());
   std::vector<double> values(est.columns().size());
   HandEstimate e;
+  // Standard output that fails: a reader that went away (EPIPE: `| head`) ends the run cleanly,
+  // as for any Unix filter whose consumer has all it wants; any other error is reported.
+  // (`handkin run` ignores SIGPIPE when writing to standard output, so EPIPE arrives here.)
+  bool consumer_gone = false;
+  auto check_out = [&] {
+    if (!stream_out || std::cout.good()) return;
+    const int err = errno;
+    if (err == EPIPE) {
+      consumer_gone = true;
+      return;
+    }
+    io::throw_input_error("<stdout>", 0,
+                          std::string("cannot write the estimates to standard output: ") +
+                              (err ? std::strerror(err) : "write failed"));
+  };
   auto drain = [&] {
     while (est.pop(&e)) {
       est.values(e, values.data());
       writer->write(e.t_ns, values.data());
       if (stream_in) writer->flush();  // bounded latency: one row out per instant in
+      check_out();
+      if (consumer_gone) return;
     }
   };
   ImuSample s;
@@ -52,10 +71,13 @@ void run_recording(const HandModel& model, const EstimatorParams& params,
       io::throw_input_error(reader->name(), reader->line(), ex.what());
     }
     drain();
+    if (consumer_gone) return;
   }
-  est.finish();
+  est.finish();  // end of input: the last instant
   drain();
+  if (consumer_gone) return;
   writer->commit();
+  check_out();
 }
 
 }  // namespace handkin

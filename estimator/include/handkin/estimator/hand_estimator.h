@@ -16,6 +16,22 @@
 //  4. when the instant has a hand gyroscope sample, one estimate row is ready (SPEC §5).
 // The six filters are independent of each other (the fingers need no absolute orientation).
 //
+// Faults during a run (docs/estimator.md "Faults"). Per sensor the time of its last gyroscope
+// sample is kept. A sensor whose gyroscope has been silent for longer than
+// EstimatorParams::sensor_timeout_s (the silence still going on, or just ended) restarts the
+// filters that use it: a finger's segment sensor its finger; the hand IMU the hand filter and
+// every finger. A restarted finger reports valid = 0 and empty cells (as an absent finger) until
+// all four of its sensors deliver gyroscope and accelerometer at one instant again; it then
+// re-initialises from the accelerometers (the state of before the silence says nothing of the
+// pose after it) but keeps its gyroscope-bias estimates, their variances grown by the bias random
+// walk over the silence. A restarted hand filter re-initialises from the next samples (tilt from
+// the accelerometer, heading from the magnetometer) and keeps its bias estimate and position.
+// While the hand IMU is silent there are no estimate rows (one row per hand gyroscope sample).
+// A gap in the timestamps of all sensors longer than the timeout is the same for every sensor:
+// every filter restarts after it, so no step is ever integrated over more than the timeout (the
+// filters' own max_dt_s bounds the rest). Each silence, return and gap is named in one
+// io::warn message. The bookkeeping costs a few comparisons per instant.
+//
 // Outputs (SPEC §2, §5): q_H_segment per segment, joint angles (R_neutral^T R_parent_child as
 // Z-X-Y Cardan angles, degrees), fingertips by forward kinematics (model/kinematics.h, mm in H),
 // q_G_H = q_G_imu * q_H_imu^-1 and the hand position (m in G) while the hand filter says it is
@@ -43,6 +59,10 @@ struct EstimatorParams {
   /// Gyroscope full scale when recording.yaml has no gyr_range_dps, deg/s (the paper's
   /// LSM330DLC at 2000 deg/s); <= 0 disables clipping detection for such recordings.
   double default_gyr_range_dps = 2000.0;
+  /// A sensor whose gyroscope has delivered no sample for longer than this counts as silent and
+  /// restarts the filters that use it (see the header comment), s; > 0. Also the longest gap in
+  /// the timestamps that the filters bridge by integration.
+  double sensor_timeout_s = 0.1;
 };
 
 /// What the estimator needs to know of the recording (recording.yaml).
@@ -88,6 +108,28 @@ struct HandEstimatorState {
   std::vector<HandEstimate> ready;
   std::size_t ready_head = 0, ready_count = 0;
   std::uint32_t unknown_sensors_warned = 0;  ///< bit per sensor not in the model (warned once)
+
+  // --- fault bookkeeping (silent sensors, gaps) ---
+  bool have_instant = false;                            ///< an instant has been processed
+  std::int64_t t_prev_instant_ns = 0;                   ///< time of the last processed instant
+  std::array<std::int64_t, kNumSensors> last_gyr_ns{};  ///< last gyroscope sample per sensor
+  std::uint32_t gyr_seen = 0;  ///< bit per sensor: a gyroscope sample was seen
+  std::uint32_t silent = 0;    ///< bit per sensor: silent (warned), not yet back
+  /// What a restarted filter keeps until it has re-initialised.
+  struct Carry {
+    bool pending = false;
+    std::int64_t t_lost_ns = 0;  ///< time of the filter's last step before the restart
+    std::array<Vec3d, kFingerSensors> bias_rad_s{};  ///< finger: per sensor; hand: [0]
+    Eigen::Matrix<double, 3 * kFingerSensors, 3 * kFingerSensors> P_bias =
+        Eigen::Matrix<double, 3 * kFingerSensors, 3 * kFingerSensors>::Zero();
+    Vec3d p_G_m = Vec3d::Zero();  ///< hand: position
+  };
+  std::array<Carry, kNumFingers> finger_carry{};
+  Carry hand_carry;
+  bool carry_pending = false;        ///< a carry above is pending
+  std::int64_t finger_restarts = 0;  ///< filters restarted after a silence or gap (totals)
+  std::int64_t hand_restarts = 0;
+  std::int64_t gaps = 0;  ///< gaps in the timestamps of all sensors longer than the timeout
 };
 
 class HandEstimator {
@@ -118,14 +160,28 @@ class HandEstimator {
   const HandModel& model() const { return model_; }
   /// The filter of a finger (nullptr when the model has no such finger).
   const FingerFilter* finger_filter(Finger f) const;
+  const HandFilter& hand_filter() const { return hand_; }
+  /// Fault counters: finger and hand filter restarts, gaps of all sensors (since the start).
+  std::int64_t finger_restarts() const { return s_.finger_restarts; }
+  std::int64_t hand_restarts() const { return s_.hand_restarts; }
+  std::int64_t gaps() const { return s_.gaps; }
 
  private:
   void process_instant_();
+  /// Silence and gap bookkeeping of the instant at t (before the filters step): restarts the
+  /// filters whose sensors were silent longer than the timeout.
+  void check_silence_(std::int64_t t);
+  void restart_finger_(int f);
+  void restart_hand_();
+  /// After the filters stepped: a restarted filter that has re-initialised gets its carry.
+  void apply_carry_();
   void emit_(std::int64_t t_ns);
 
   HandModel model_;
   EstimatorParams params_;
-  double clip_threshold_rad_s_ = 0.0;  ///< 0: no clipping detection
+  double clip_threshold_rad_s_ = 0.0;                     ///< 0: no clipping detection
+  std::int64_t timeout_ns_ = 0;                           ///< sensor_timeout_s in ns
+  std::array<std::uint32_t, kNumFingers> finger_mask_{};  ///< sensor bits of each finger
   std::array<Mat3d, kNumSensors> R_seg_imu_{};
   std::array<ImuIntrinsics, kNumSensors> intr_{};
   std::array<bool, kNumSensors> in_model_{};
@@ -139,7 +195,10 @@ class HandEstimator {
 /// `handkin run`: estimates of a recording folder (or '-' for imu.csv rows on standard input)
 /// into an estimates CSV (or '-' for standard output; rows are flushed one by one when the
 /// input is standard input, so the latency is bounded by one sample period). Files are written
-/// atomically. Bad input throws io::InputError naming the file and line.
+/// atomically. Bad input throws io::InputError naming the file and line. End of input processes
+/// the last instant and writes its row. Standard output closed by its reader (EPIPE, e.g.
+/// `| head`; the caller ignores SIGPIPE) stops the run cleanly: no more input is read, nothing
+/// is thrown. Any other failure to write standard output throws io::InputError ("<stdout>").
 void run_recording(const HandModel& model, const EstimatorParams& params,
                    const std::filesystem::path& rec_dir_or_dash,
                    const std::filesystem::path& out_csv_or_dash);

@@ -1,0 +1,399 @@
+// Faults during a run, through the whole HandEstimator on simulated recordings (sensor errors
+// and non-ideal joints on; the truth as the model): a sensor that goes silent mid-recording and
+// returns, the hand IMU silent, gaps in the timestamps of all sensors, a silence shorter than the
+// timeout, a magnetic disturbance. The faults are made by editing the simulated sample stream.
+// The figures these tests assert are in docs/reliability.md ("Faults and long runs").
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "handkin/estimator/estimator_params.h"
+#include "handkin/estimator/hand_estimator.h"
+#include "handkin/io/errors.h"
+#include "handkin/sim/simulator.h"
+
+namespace handkin {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  std::vector<HandEstimate> rows;
+  std::vector<std::string> warnings;
+  bool covariances_ok = true;  ///< every filter's P finite, symmetric, positive definite
+};
+
+bool spd(const auto& P) {
+  if (!P.allFinite()) return false;
+  if ((P - P.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, P.cwiseAbs().maxCoeff()))
+    return false;
+  return P.llt().info() == Eigen::Success;
+}
+
+void check_covariances(const HandEstimator& est, Result* r) {
+  for (Finger f : kAllFingers) {
+    const FingerFilter* ff = est.finger_filter(f);
+    if (ff && ff->initialised() && !spd(ff->state().P)) r->covariances_ok = false;
+  }
+  if (est.hand_filter().initialised() && !spd(est.hand_filter().covariance()))
+    r->covariances_ok = false;
+}
+
+std::vector<std::string>* g_warnings = nullptr;
+void collect_warning(const std::string& m) { g_warnings->push_back(m); }
+
+Result run(const sim::SimRecording& rec, const std::vector<ImuSample>& samples,
+           const EstimatorParams& params = {}) {
+  Result r;
+  g_warnings = &r.warnings;
+  io::set_warning_sink(&collect_warning);
+  HandEstimator est(rec.truth, params, RecordingInfo{rec.meta.gyr_range_dps});
+  HandEstimate e;
+  std::size_t n = 0;
+  for (const auto& s : samples) {
+    est.push(s);
+    while (est.pop(&e)) {
+      r.rows.push_back(e);
+      if (++n % 50 == 0) check_covariances(est, &r);
+    }
+  }
+  est.finish();
+  while (est.pop(&e)) r.rows.push_back(e);
+  check_covariances(est, &r);
+  io::set_warning_sink(nullptr);
+  return r;
+}
+
+sim::SimRecording simulate(const char* protocol, double duration_s, std::uint64_t seed,
+                           bool disturbance = false) {
+  sim::SimOptions o;
+  o.protocol = protocol;
+  o.seed = seed;
+  o.duration_s = duration_s;
+  o.magnetic_disturbance = disturbance;
+  return sim::simulate(o);
+}
+
+double t_s(const sim::SimRecording& rec, std::int64_t t_ns) {
+  return static_cast<double>(t_ns - rec.samples.front().t_ns) * 1e-9;
+}
+
+/// The samples without those for which drop(sample, t_s) is true.
+std::vector<ImuSample> without(const sim::SimRecording& rec,
+                               const std::function<bool(const ImuSample&, double)>& drop) {
+  std::vector<ImuSample> out;
+  out.reserve(rec.samples.size());
+  for (const auto& s : rec.samples)
+    if (!drop(s, t_s(rec, s.t_ns))) out.push_back(s);
+  return out;
+}
+
+/// Reference row of a timestamp (rows are one per hand gyroscope sample, as the estimates).
+std::ptrdiff_t ref_row(const sim::SimRecording& rec, std::int64_t t_ns) {
+  const auto& t = rec.reference.t_ns;
+  const auto it = std::lower_bound(t.begin(), t.end(), t_ns);
+  return it != t.end() && *it == t_ns ? it - t.begin() : -1;
+}
+
+struct Err {
+  double joint_rms_deg = 0;  ///< over the nine joint angles
+  double tip_rms_mm = 0;
+  int rows = 0;
+  int invalid = 0;  ///< rows of the window where the finger was not valid
+};
+
+/// Errors of finger f in rows with from_s <= t < to_s.
+Err finger_error(const sim::SimRecording& rec, const Result& r, Finger f, double from_s,
+                 double to_s) {
+  const std::string fn(finger_name(f));
+  std::vector<std::size_t> cols;
+  for (int k = 0; k < 3; ++k)
+    for (const char* a : {"flex", "abd", "pro"})
+      cols.push_back(*rec.reference.column(joint_name(f, k) + "_" + a + "_deg"));
+  const std::size_t ctip = *rec.reference.column(fn + "_tip_x_mm");
+  Err e;
+  double sa = 0, st = 0;
+  for (const auto& row : r.rows) {
+    const double t = t_s(rec, row.t_ns);
+    if (t < from_s || t >= to_s) continue;
+    const auto i = ref_row(rec, row.t_ns);
+    if (i < 0) continue;
+    const auto& fe = row.fingers[static_cast<int>(f)];
+    if (!fe.valid) {
+      ++e.invalid;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) {
+        const double d = fe.angles_deg[k][a] - rec.reference.data[cols[3 * k + a]][i];
+        sa += d * d;
+      }
+    const Vec3d ref(rec.reference.data[ctip][i], rec.reference.data[ctip + 1][i],
+                    rec.reference.data[ctip + 2][i]);
+    st += (fe.tip_mm - ref).squaredNorm();
+    ++e.rows;
+  }
+  if (e.rows) {
+    e.joint_rms_deg = std::sqrt(sa / (9.0 * e.rows));
+    e.tip_rms_mm = std::sqrt(st / e.rows);
+  }
+  return e;
+}
+
+/// Largest hand orientation error (q_G_H against the reference), deg, in [from_s, to_s).
+double hand_worst_deg(const sim::SimRecording& rec, const Result& r, double from_s, double to_s,
+                      int* invalid = nullptr) {
+  const std::size_t cw = *rec.reference.column("hand_qw");
+  double worst = 0;
+  for (const auto& row : r.rows) {
+    const double t = t_s(rec, row.t_ns);
+    if (t < from_s || t >= to_s) continue;
+    const auto i = ref_row(rec, row.t_ns);
+    if (i < 0) continue;
+    if (!row.hand_valid) {
+      if (invalid) ++*invalid;
+      continue;
+    }
+    const Quatd ref(rec.reference.data[cw][i], rec.reference.data[cw + 1][i],
+                    rec.reference.data[cw + 2][i], rec.reference.data[cw + 3][i]);
+    worst = std::max(worst, angle_between(row.q_G_H, ref) * kDegPerRad);
+  }
+  return worst;
+}
+
+int count_with(const std::vector<std::string>& w, const std::string& text) {
+  return static_cast<int>(std::count_if(
+      w.begin(), w.end(), [&](const std::string& m) { return m.find(text) != m.npos; }));
+}
+
+void print_error(const char* what, const Err& e) {
+  std::printf("  %-34s joints %.2f deg RMS, tip %.2f mm RMS (%d rows, %d invalid)\n", what,
+              e.joint_rms_deg, e.tip_rms_mm, e.rows, e.invalid);
+}
+
+// One simulated free recording shared by the tests (30 s, full hand).
+const sim::SimRecording& free_rec() {
+  static const sim::SimRecording rec = simulate("free", 30.0, 4);
+  return rec;
+}
+const Result& free_clean() {
+  static const Result r = run(free_rec(), free_rec().samples);
+  return r;
+}
+
+constexpr double kSilentFrom = 12.0, kSilentTo = 15.0;  // s
+
+TEST(Faults, FingertipSensorSilentMidRunRecoversWithinTwoSeconds) {
+  const auto& rec = free_rec();
+  const Result& clean = free_clean();
+  const SensorId tip = sensor_id(Finger::kIndex, 2);
+  const Result r = run(rec, without(rec, [&](const ImuSample& s, double t) {
+                         return s.sensor == tip && t >= kSilentFrom && t < kSilentTo;
+                       }));
+  ASSERT_TRUE(clean.covariances_ok);
+  EXPECT_TRUE(r.covariances_ok);
+  // The rows: one per hand gyroscope sample, as without the fault.
+  ASSERT_EQ(r.rows.size(), clean.rows.size());
+  // Named in one warning when it goes silent and one when it returns.
+  EXPECT_EQ(count_with(r.warnings, "sensor index_distal silent"), 1);
+  EXPECT_EQ(count_with(r.warnings, "sensor index_distal back"), 1);
+  EXPECT_EQ(r.warnings.size(), 2u) << ::testing::PrintToString(r.warnings);
+
+  // The other fingers and the hand: bitwise the same as the undisturbed run (the filters are
+  // independent).
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    const auto& a = r.rows[i];
+    const auto& b = clean.rows[i];
+    ASSERT_EQ(a.t_ns, b.t_ns);
+    ASSERT_EQ(a.q_G_H.coeffs(), b.q_G_H.coeffs()) << "row " << i;
+    for (Finger f : kAllFingers) {
+      if (f == Finger::kIndex) continue;
+      const int k = static_cast<int>(f);
+      ASSERT_EQ(a.fingers[k].valid, b.fingers[k].valid);
+      ASSERT_EQ(a.fingers[k].tip_mm, b.fingers[k].tip_mm) << finger_name(f) << " row " << i;
+    }
+  }
+  // The index: valid until the timeout, invalid through the silence (empty cells), valid again
+  // from the first instant with all four sensors (<= 10 ms after the return).
+  const Err before = finger_error(rec, r, Finger::kIndex, 0.0, kSilentFrom + 0.09);
+  const Err during = finger_error(rec, r, Finger::kIndex, kSilentFrom + 0.11, kSilentTo);
+  const Err back = finger_error(rec, r, Finger::kIndex, kSilentTo + 0.01, kSilentTo + 2.0);
+  EXPECT_EQ(before.invalid, 0);
+  EXPECT_EQ(during.rows, 0);
+  EXPECT_GT(during.invalid, 500);
+  EXPECT_EQ(back.invalid, 0);
+  HandEstimator est(rec.truth, EstimatorParams{});
+  std::vector<double> v(est.columns().size());
+  const auto& cols = est.columns();
+  const auto c_valid = std::find(cols.begin(), cols.end(), "index_valid") - cols.begin();
+  const auto c_tip = std::find(cols.begin(), cols.end(), "index_tip_x_mm") - cols.begin();
+  for (const auto& row : r.rows) {
+    est.values(row, v.data());
+    if (!row.fingers[static_cast<int>(Finger::kIndex)].valid) {
+      EXPECT_EQ(v[c_valid], 0.0);
+      EXPECT_TRUE(std::isnan(v[c_tip]));
+    }
+  }
+  // Accuracy within 2 s of the return: joint angles from 2 s after the return to the end, against
+  // the same window of the undisturbed run.
+  const Err late = finger_error(rec, r, Finger::kIndex, kSilentTo + 2.0, 30.0);
+  const Err late_clean = finger_error(rec, clean, Finger::kIndex, kSilentTo + 2.0, 30.0);
+  const Err first_2s = finger_error(rec, r, Finger::kIndex, kSilentTo, kSilentTo + 2.0);
+  std::printf("index_distal silent %.0f-%.0f s (free, 30 s, seed 4):\n", kSilentFrom, kSilentTo);
+  print_error("index, the 2 s after the return", first_2s);
+  print_error("index, from 2 s after the return", late);
+  print_error("index, same window, no fault", late_clean);
+  EXPECT_LT(late.joint_rms_deg, 3.0);
+  EXPECT_LT(late.joint_rms_deg, late_clean.joint_rms_deg + 1.0);
+  EXPECT_LT(late.tip_rms_mm, late_clean.tip_rms_mm + 2.0);
+}
+
+TEST(Faults, SilenceShorterThanTheTimeoutChangesNothingButTheFinger) {
+  const auto& rec = free_rec();
+  const SensorId mid = sensor_id(Finger::kRing, 1);
+  const Result r = run(rec, without(rec, [&](const ImuSample& s, double t) {
+                         return s.sensor == mid && t >= 10.0 && t < 10.05;
+                       }));
+  EXPECT_TRUE(r.warnings.empty()) << ::testing::PrintToString(r.warnings);
+  const Err e = finger_error(rec, r, Finger::kRing, 0.0, 30.0);
+  EXPECT_EQ(e.invalid, 0);  // held rates bridge it, the finger stays valid
+  const Err c = finger_error(rec, free_clean(), Finger::kRing, 0.0, 30.0);
+  EXPECT_LT(e.joint_rms_deg, c.joint_rms_deg + 0.5);
+}
+
+TEST(Faults, HandImuSilentStopsTheRowsAndEverythingRecovers) {
+  const auto& rec = free_rec();
+  const Result r = run(rec, without(rec, [&](const ImuSample& s, double t) {
+                         return s.sensor == kHandSensor && t >= kSilentFrom && t < kSilentTo;
+                       }));
+  EXPECT_TRUE(r.covariances_ok);
+  EXPECT_EQ(count_with(r.warnings, "sensor hand silent"), 1);
+  EXPECT_EQ(count_with(r.warnings, "sensor hand back"), 1);
+  // No rows while the hand IMU is silent (one row per hand gyroscope sample).
+  for (const auto& row : r.rows) {
+    const double t = t_s(rec, row.t_ns);
+    EXPECT_FALSE(t >= kSilentFrom && t < kSilentTo) << t;
+  }
+  std::printf("hand IMU silent %.0f-%.0f s (free, 30 s, seed 4):\n", kSilentFrom, kSilentTo);
+  for (Finger f : kAllFingers) {
+    const Err back = finger_error(rec, r, f, kSilentTo + 0.01, kSilentTo + 0.03);
+    EXPECT_EQ(back.invalid, 0) << finger_name(f);  // re-initialised at the first instant
+    const Err late = finger_error(rec, r, f, kSilentTo + 2.0, 30.0);
+    const Err clean = finger_error(rec, free_clean(), f, kSilentTo + 2.0, 30.0);
+    print_error((std::string(finger_name(f)) + ", from 2 s after").c_str(), late);
+    EXPECT_LT(late.joint_rms_deg, clean.joint_rms_deg + 1.0) << finger_name(f);
+    EXPECT_LT(late.tip_rms_mm, clean.tip_rms_mm + 2.0) << finger_name(f);
+  }
+  int hand_invalid = 0;
+  const double hand_late = hand_worst_deg(rec, r, kSilentTo + 2.0, 30.0, &hand_invalid);
+  const double hand_clean = hand_worst_deg(rec, free_clean(), kSilentTo + 2.0, 30.0);
+  std::printf("  hand worst orientation error from 2 s after: %.2f deg (no fault %.2f deg)\n",
+              hand_late, hand_clean);
+  EXPECT_EQ(hand_invalid, 0);
+  EXPECT_LT(hand_late, hand_clean + 5.0);
+}
+
+class Gap : public ::testing::TestWithParam<double> {};
+
+TEST_P(Gap, OfAllSensorsIsNamedAndBridgedByARestart) {
+  const double len = GetParam();
+  const auto& rec = free_rec();
+  const Result r = run(rec, without(rec, [&](const ImuSample&, double t) {
+                         return t >= kSilentFrom && t < kSilentFrom + len;
+                       }));
+  EXPECT_TRUE(r.covariances_ok);
+  ASSERT_EQ(r.warnings.size(), 1u) << ::testing::PrintToString(r.warnings);
+  EXPECT_THAT(r.warnings[0], HasSubstr("no samples from any sensor"));
+  // The gap named: from the last sample before to the first after (len + up to two periods).
+  const auto at = r.warnings[0].find("a gap of ");
+  ASSERT_NE(at, std::string::npos);
+  const double named = std::stod(r.warnings[0].substr(at + 9));
+  EXPECT_GE(named, len);
+  EXPECT_LE(named, len + 0.011);
+  const double back_s = kSilentFrom + len;
+  std::printf("gap of all sensors %.1f s at %.0f s (free, 30 s, seed 4):\n", len, kSilentFrom);
+  for (const auto& row : r.rows) {
+    // Finite everywhere a value is given.
+    ASSERT_TRUE(row.q_G_H.coeffs().allFinite());
+    for (const auto& fe : row.fingers) ASSERT_TRUE(fe.tip_mm.allFinite());
+  }
+  for (Finger f : kAllFingers) {
+    EXPECT_EQ(finger_error(rec, r, f, back_s + 0.01, back_s + 0.03).invalid, 0) << finger_name(f);
+    const Err late = finger_error(rec, r, f, back_s + 2.0, 30.0);
+    const Err clean = finger_error(rec, free_clean(), f, back_s + 2.0, 30.0);
+    print_error((std::string(finger_name(f)) + ", from 2 s after").c_str(), late);
+    EXPECT_LT(late.joint_rms_deg, clean.joint_rms_deg + 1.0) << finger_name(f);
+    EXPECT_LT(late.tip_rms_mm, clean.tip_rms_mm + 2.0) << finger_name(f);
+  }
+  int hand_invalid = 0;
+  const double hand_late = hand_worst_deg(rec, r, back_s + 2.0, 30.0, &hand_invalid);
+  const double hand_clean = hand_worst_deg(rec, free_clean(), back_s + 2.0, 30.0);
+  std::printf("  hand worst orientation error from 2 s after: %.2f deg (no fault %.2f deg)\n",
+              hand_late, hand_clean);
+  EXPECT_EQ(hand_invalid, 0);
+  EXPECT_LT(hand_late, hand_clean + 5.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(HalfAndFiveSeconds, Gap, ::testing::Values(0.5, 5.0));
+
+TEST(Faults, MagneticDisturbanceIsFlaggedAndCostsLittle) {
+  // The simulator's ferromagnetic object near the hand for a while (same seed, same subject).
+  const sim::SimRecording clean_rec = simulate("flexion", 40.0, 2);
+  const sim::SimRecording dist_rec = simulate("flexion", 40.0, 2, true);
+  const Result clean = run(clean_rec, clean_rec.samples);
+  const Result dist = run(dist_rec, dist_rec.samples);
+  EXPECT_TRUE(dist.covariances_ok);
+  int hand_flagged = 0, finger_flagged = 0;
+  for (const auto& row : dist.rows) {
+    hand_flagged += row.hand_mag_rejected;
+    for (const auto& fe : row.fingers) finger_flagged += fe.mag_rejected;
+  }
+  int clean_flagged = 0;
+  for (const auto& row : clean.rows) clean_flagged += row.hand_mag_rejected;
+  std::printf(
+      "magnetic disturbance (flexion, 40 s, seed 2): hand rejected %d rows (clean %d), "
+      "finger pairs rejected %d\n",
+      hand_flagged, clean_flagged, finger_flagged);
+  EXPECT_GT(hand_flagged + finger_flagged, 100);
+  for (Finger f : kAllFingers) {
+    const Err d = finger_error(dist_rec, dist, f, 0.0, 40.0);
+    const Err c = finger_error(clean_rec, clean, f, 0.0, 40.0);
+    print_error((std::string(finger_name(f)) + ", disturbed").c_str(), d);
+    print_error((std::string(finger_name(f)) + ", undisturbed").c_str(), c);
+    EXPECT_LT(d.tip_rms_mm, c.tip_rms_mm + 1.5) << finger_name(f);
+  }
+  const double hd = hand_worst_deg(dist_rec, dist, 2.0, 40.0);
+  const double hc = hand_worst_deg(clean_rec, clean, 2.0, 40.0);
+  std::printf("  hand worst orientation error: disturbed %.2f deg, undisturbed %.2f deg\n", hd, hc);
+  EXPECT_LT(hd, hc + 5.0);
+}
+
+TEST(Faults, SensorTimeoutIsATunableValidatedLikeTheOthers) {
+  EstimatorParams p;
+  std::string yaml = estimator_params_to_yaml(p);
+  EXPECT_THAT(yaml, HasSubstr("sensor_timeout_s: 0.1"));
+  const std::string key = "sensor_timeout_s: 0.10000000000000001";
+  ASSERT_NE(yaml.find(key), std::string::npos) << yaml;
+  for (const char* bad : {"0", "-1"}) {
+    std::string y = yaml;
+    y.replace(y.find(key), key.size(), std::string("sensor_timeout_s: ") + bad);
+    try {
+      parse_estimator_params(y, "est.yaml");
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const io::InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("sensor_timeout_s"));
+      EXPECT_THAT(e.what(), HasSubstr("must be > 0"));
+    }
+  }
+  p.sensor_timeout_s = 0.0;
+  EXPECT_THROW(HandEstimator(free_rec().truth, p), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace handkin
