@@ -2,7 +2,7 @@
 // `free` recording (default 60 minutes) streamed through HandEstimator from imu.csv.gz, without
 // holding the recording or the estimates in memory.
 //
-//   long_run [--duration-s 3600] [--seed 1] [--work DIR] [--check-every N]
+//   long_run [--duration-s 3600] [--seed 1] [--work DIR] [--check-every N] [--config FILE]
 //
 // 1. The recording is simulated and written to DIR/rec (imu.csv.gz, reference.csv.gz,
 //    truth.yaml) by a child process, so the simulator's memory is not this process's (reused
@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "handkin/estimator/estimator_params.h"
 #include "handkin/estimator/hand_estimator.h"
 #include "handkin/io/imu_csv.h"
 #include "handkin/io/model_yaml.h"
@@ -75,6 +76,7 @@ struct Window {
   double ang_sq = 0;
   long rows = 0, finger_rows = 0, invalid_finger_rows = 0;
   double hand_worst_deg = 0;
+  double hand_worst_t_s = 0;  ///< recording time of the largest hand error
 };
 
 }  // namespace
@@ -84,6 +86,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   fs::path work;
   long check_every = 200;
+  EstimatorParams params;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> std::string {
@@ -101,9 +104,12 @@ int main(int argc, char** argv) {
       work = val();
     else if (a == "--check-every")
       check_every = std::stol(val());
+    else if (a == "--config")
+      params = read_estimator_params(val());
     else {
       std::fprintf(stderr,
-                   "usage: long_run [--duration-s S] [--seed N] [--work DIR] [--check-every N]\n");
+                   "usage: long_run [--duration-s S] [--seed N] [--work DIR] [--check-every N] "
+                   "[--config FILE]\n");
       return 2;
     }
   }
@@ -175,7 +181,7 @@ int main(int argc, char** argv) {
   std::int64_t rt = 0;
   bool have_ref = false;
 
-  HandEstimator est(model, EstimatorParams{}, RecordingInfo{meta.gyr_range_dps});
+  HandEstimator est(model, params, RecordingInfo{meta.gyr_range_dps});
   const double rss_start = current_rss_mb();
   std::printf("streaming; RSS before the first sample %.1f MB (peak %.1f MB)\n", rss_start,
               peak_rss_mb());
@@ -203,7 +209,12 @@ int main(int argc, char** argv) {
       if (!row.q_G_H.coeffs().allFinite()) ++non_finite;
       const Quatd qr(rv[c_hq], rv[c_hq + 1], rv[c_hq + 2], rv[c_hq + 3]);
       const double d = angle_between(row.q_G_H, qr) * kDegPerRad;
-      for (Window* x : {&w, &total}) x->hand_worst_deg = std::max(x->hand_worst_deg, d);
+      for (Window* x : {&w, &total}) {
+        if (d > x->hand_worst_deg) {
+          x->hand_worst_deg = d;
+          x->hand_worst_t_s = static_cast<double>(row.t_ns - t0) * 1e-9;
+        }
+      }
     }
     for (Finger f : kAllFingers) {
       const int k = static_cast<int>(f);
@@ -232,11 +243,12 @@ int main(int argc, char** argv) {
   auto report = [&](double minutes, const Window& x) {
     double tips = 0;
     for (int k = 0; k < kNumFingers; ++k) tips += std::sqrt(x.tip_sq[k] / std::max(1L, x.tip_n[k]));
-    std::printf("%8.1f %9.2f %9.2f %9.2f %10.2f %9ld %9.1f %9.1f\n", minutes, tips / kNumFingers,
+    std::printf("%8.1f %9.2f %9.2f %9.2f %10.2f %9.1f %9ld %9.1f %9.1f\n", minutes,
+                tips / kNumFingers,
                 std::sqrt(x.tip_sq[static_cast<int>(Finger::kIndex)] /
                           std::max(1L, x.tip_n[static_cast<int>(Finger::kIndex)])),
                 std::sqrt(x.ang_sq / (9.0 * std::max(1L, x.finger_rows))), x.hand_worst_deg,
-                x.invalid_finger_rows, peak_rss_mb(), current_rss_mb());
+                x.hand_worst_t_s, x.invalid_finger_rows, peak_rss_mb(), current_rss_mb());
     std::fflush(stdout);
   };
   auto check = [&] {
