@@ -51,8 +51,7 @@ struct ImuCsvReader::Impl {
   std::array<std::int64_t, kNumSensors> sensor_last_line{};
   std::int64_t row_line = 0;
   std::int64_t duplicates = 0;
-  std::int64_t first_blank = 0;
-  std::int64_t blank_count = 0;
+  std::unique_ptr<detail::CsvRows> rows;
   bool finished = false;
 
   void read_header();
@@ -112,6 +111,7 @@ void ImuCsvReader::Impl::read_header() {
          detail::join(extra));
   num_cols = n;
   cells.resize(n);
+  rows = std::make_unique<detail::CsvRows>(*src);
 }
 
 bool ImuCsvReader::Impl::read_channel(int first_col, int kind, SensorId sensor, Vec3d& v) {
@@ -164,39 +164,16 @@ void ImuCsvReader::Impl::finish() {
     warn(src->name() + ": " + std::to_string(duplicates) +
          " exact duplicate rows dropped in total (the first " +
          std::to_string(kMaxDuplicateWarnings) + " were named above)");
-  if (blank_count > 0)
-    warn(src->name() + ":" + std::to_string(first_blank) + ": ignoring " +
-         std::to_string(blank_count) + " empty line(s) at the end of the file");
+  if (rows) rows->finish();
 }
 
 bool ImuCsvReader::Impl::next(ImuSample& s) {
   if (finished) return false;
   std::string_view line;
-  bool terminated = false;
   while (true) {
-    if (!src->next(line, terminated)) {
+    if (!rows->next(cells.data(), num_cols, line)) {
       finish();
       return false;
-    }
-    if (detail::trim(line).empty()) {
-      if (blank_count++ == 0) first_blank = src->line_number();
-      continue;
-    }
-    if (blank_count > 0)
-      throw_input_error(
-          src->name(), first_blank,
-          "found an empty line, expected a row of " + std::to_string(num_cols) + " cells");
-    const std::size_t n = detail::split_cells(line, cells.data(), num_cols);
-    if (n != num_cols) {
-      if (!terminated && n < num_cols) {
-        warn(src->name() + ":" + std::to_string(src->line_number()) +
-             ": dropped the last line: it has " + std::to_string(n) + " of " +
-             std::to_string(num_cols) + " cells and no line end (the file is truncated)");
-        finish();
-        return false;
-      }
-      fail("found " + std::to_string(n) + " cells, expected " + std::to_string(num_cols) +
-           " (one per header column)");
     }
     if (have_prev && line == prev_line) {
       ++duplicates;

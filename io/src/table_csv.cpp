@@ -43,8 +43,7 @@ struct TableCsvReader::Impl {
   bool have_prev = false;
   std::int64_t last_t = 0;
   std::int64_t last_t_line = 0;
-  std::int64_t first_blank = 0;
-  std::int64_t blank_count = 0;
+  std::unique_ptr<detail::CsvRows> rows;
   bool finished = false;
 
   [[noreturn]] void fail(const std::string& msg) const {
@@ -71,44 +70,19 @@ struct TableCsvReader::Impl {
       columns.push_back(name);
     }
     cells.resize(n);
+    rows = std::make_unique<detail::CsvRows>(*src);
   }
   void finish() {
     if (finished) return;
     finished = true;
-    if (blank_count > 0)
-      warn(src->name() + ":" + std::to_string(first_blank) + ": ignoring " +
-           std::to_string(blank_count) + " empty line(s) at the end of the file");
+    if (rows) rows->finish();
   }
   bool next(std::int64_t& t_ns, std::vector<double>& values) {
     if (finished) return false;
     std::string_view line;
-    bool terminated = false;
-    while (true) {
-      if (!src->next(line, terminated)) {
-        finish();
-        return false;
-      }
-      if (detail::trim(line).empty()) {
-        if (blank_count++ == 0) first_blank = src->line_number();
-        continue;
-      }
-      break;
-    }
-    if (blank_count > 0)
-      throw_input_error(
-          src->name(), first_blank,
-          "found an empty line, expected a row of " + std::to_string(cells.size()) + " cells");
-    const std::size_t n = detail::split_cells(line, cells.data(), cells.size());
-    if (n != cells.size()) {
-      if (!terminated && n < cells.size()) {
-        warn(src->name() + ":" + std::to_string(src->line_number()) +
-             ": dropped the last line: it has " + std::to_string(n) + " of " +
-             std::to_string(cells.size()) + " cells and no line end (the file is truncated)");
-        finish();
-        return false;
-      }
-      fail("found " + std::to_string(n) + " cells, expected " + std::to_string(cells.size()) +
-           " (one per header column)");
+    if (!rows->next(cells.data(), cells.size(), line)) {
+      finish();
+      return false;
     }
     std::int64_t t;
     if (!detail::parse_int64(cells[0], t))

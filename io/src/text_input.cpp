@@ -158,4 +158,40 @@ std::string join(const std::vector<std::string>& items, const std::string& sep) 
   return out;
 }
 
+bool CsvRows::next(std::string_view* cells, std::size_t n, std::string_view& line) {
+  if (ended_) return false;
+  bool terminated = false;
+  while (true) {
+    if (!src_->next(line, terminated)) {
+      ended_ = true;
+      return false;
+    }
+    if (!trim(line).empty()) break;
+    if (blank_count_++ == 0) first_blank_ = src_->line_number();
+  }
+  if (blank_count_ > 0)
+    throw_input_error(src_->name(), first_blank_,
+                      "found an empty line, expected a row of " + std::to_string(n) + " cells");
+  const std::size_t got = split_cells(line, cells, n);
+  if (got == n) return true;
+  if (!terminated && got < n) {
+    warn(src_->name() + ":" + std::to_string(src_->line_number()) +
+         ": dropped the last line: it has " + std::to_string(got) + " of " + std::to_string(n) +
+         " cells and no line end (the file is truncated)");
+    ended_ = true;
+    return false;
+  }
+  throw_input_error(src_->name(), src_->line_number(),
+                    "found " + std::to_string(got) + " cells, expected " + std::to_string(n) +
+                        " (one per header column)");
+}
+
+void CsvRows::finish() {
+  if (finished_) return;
+  finished_ = true;
+  if (blank_count_ > 0)
+    warn(src_->name() + ":" + std::to_string(first_blank_) + ": ignoring " +
+         std::to_string(blank_count_) + " empty line(s) at the end of the file");
+}
+
 }  // namespace handkin::io::detail

@@ -55,6 +55,28 @@ class LineSource {
   std::int64_t line_no_ = 0;
 };
 
+/// The rows of a CSV body (the lines after its header), shared by the imu.csv and table
+/// readers. Blank lines are allowed only at the end of the file (ignored with one warning at
+/// finish()); a blank line followed by a row is an InputError. A last line without a line end
+/// that has fewer cells than expected is a truncated row: it is dropped with a warning naming it
+/// and the input ends there. Any other row with the wrong number of cells is an InputError.
+class CsvRows {
+ public:
+  explicit CsvRows(LineSource& src) : src_(&src) {}
+  /// The next row split into cells[0..n) (n = the header's column count) and the line itself
+  /// (valid until the next call); false at the end of the input.
+  bool next(std::string_view* cells, std::size_t n, std::string_view& line);
+  /// Warns once about blank lines at the end, if there were any.
+  void finish();
+
+ private:
+  LineSource* src_;
+  std::int64_t first_blank_ = 0;
+  std::int64_t blank_count_ = 0;
+  bool ended_ = false;
+  bool finished_ = false;
+};
+
 /// Splits `line` at commas into out[0..max); returns the total number of cells (may exceed max;
 /// then only the first max are stored).
 inline std::size_t split_cells(std::string_view line, std::string_view* out, std::size_t max) {
