@@ -254,6 +254,55 @@ TEST(Faults, FingertipSensorSilentMidRunRecoversWithinTwoSeconds) {
   EXPECT_LT(late.tip_rms_mm, late_clean.tip_rms_mm + 2.0);
 }
 
+TEST(Faults, SplitAndResumeInTheMiddleOfASilenceEqualsOneRun) {
+  // state() / set_state() carry the fault bookkeeping too (last sample times, silent flags, the
+  // biases kept for the re-initialisation).
+  const auto& rec = free_rec();
+  const SensorId tip = sensor_id(Finger::kMiddle, 2);
+  const auto samples = without(rec, [&](const ImuSample& s, double t) {
+    return (s.sensor == tip && t >= kSilentFrom && t < kSilentTo) ||
+           (s.sensor == kHandSensor && t >= 20.0 && t < 21.0);
+  });
+  const Result one = run(rec, samples);
+  ASSERT_EQ(count_with(one.warnings, "silent"), 2);
+  std::vector<std::string> warnings;
+  g_warnings = &warnings;
+  io::set_warning_sink(&collect_warning);
+  std::vector<HandEstimate> rows;
+  HandEstimate e;
+  HandEstimatorState mid;
+  {
+    HandEstimator a(rec.truth, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
+    std::size_t i = 0;
+    for (; i < samples.size() && t_s(rec, samples[i].t_ns) < 13.5; ++i) {
+      a.push(samples[i]);
+      while (a.pop(&e)) rows.push_back(e);
+    }
+    mid = a.state();
+    HandEstimator b(rec.truth, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
+    b.set_state(mid);
+    for (; i < samples.size(); ++i) {
+      b.push(samples[i]);
+      while (b.pop(&e)) rows.push_back(e);
+    }
+    b.finish();
+    while (b.pop(&e)) rows.push_back(e);
+    EXPECT_EQ(b.finger_restarts(), 6);  // middle once, then all five for the hand
+    EXPECT_EQ(b.hand_restarts(), 1);
+  }
+  io::set_warning_sink(nullptr);
+  EXPECT_EQ(warnings, one.warnings);
+  ASSERT_EQ(rows.size(), one.rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].t_ns, one.rows[i].t_ns);
+    ASSERT_EQ(rows[i].q_G_H.coeffs(), one.rows[i].q_G_H.coeffs()) << i;
+    for (int k = 0; k < kNumFingers; ++k) {
+      ASSERT_EQ(rows[i].fingers[k].valid, one.rows[i].fingers[k].valid) << i;
+      ASSERT_EQ(rows[i].fingers[k].tip_mm, one.rows[i].fingers[k].tip_mm) << i;
+    }
+  }
+}
+
 TEST(Faults, SilenceShorterThanTheTimeoutChangesNothingButTheFinger) {
   const auto& rec = free_rec();
   const SensorId mid = sensor_id(Finger::kRing, 1);
