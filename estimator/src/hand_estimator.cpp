@@ -27,6 +27,13 @@ ImuSample apply_intrinsics(const ImuSample& raw, const ImuIntrinsics& in) {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+/// A duration in ns as seconds with ms resolution, for the warnings.
+std::string seconds_text(std::int64_t dt_ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", static_cast<double>(dt_ns) * 1e-9);
+  return buf;
+}
+
 void merge_sample(ImuSample& into, const ImuSample& s) {
   auto dup = [&](const char* ch) {
     throw std::invalid_argument("sensor " + sensor_name(s.sensor) + " has its " + ch +
@@ -151,12 +158,6 @@ void HandEstimator::push(const ImuSample& s) {
 
 void HandEstimator::finish() {
   if (s_.have_time) process_instant_();
-}
-
-static std::string seconds_text(std::int64_t dt_ns) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f s", static_cast<double>(dt_ns) * 1e-9);
-  return buf;
 }
 
 void HandEstimator::check_silence_(std::int64_t t) {
