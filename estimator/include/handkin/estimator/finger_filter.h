@@ -66,8 +66,9 @@ struct FingerFilterParams {
   /// Rotation noise that grows with the angle turned (the gyroscope's scale-factor and
   /// axis-misalignment errors, which white noise does not cover): each step adds the variance
   /// k^2 |theta_s| (rad^2) on every axis of sensor s's rotation, theta_s its rotation over the
-  /// step (rad), k in rad/sqrt(rad). 0: off (handkin; the paper has no such term).
-  double gyr_motion_noise_rad_sqrt_rad = 0.0;
+  /// step (rad), k in rad/sqrt(rad). 0: off (handkin; the paper has no such term;
+  /// docs/estimator.md).
+  double gyr_motion_noise_rad_sqrt_rad = 0.01;
   // --- accelerometer pairs (eq. 23, 26-28) ---
   double acc_noise_m_s2 = 4e-2;      ///< 1-sigma of one accelerometer sample (Table 1 e_a)
   double acc_gate_m_s2 = 1.0;        ///< eq. 27 epsilon_a: max ||f_p| - |f_c||, m/s^2
@@ -78,7 +79,7 @@ struct FingerFilterParams {
   /// acceleration |alpha x r + w x (w x r)| of parent plus child (-). It covers the lag of the
   /// angular acceleration (a difference of gyroscope samples), the gyroscope's errors in w^2 r
   /// and the lever arms' errors. 0: off (handkin; the paper has no such term).
-  double acc_dynamic_weight = 0.0;
+  double acc_dynamic_weight = 1.0;
   // --- magnetometer pair (eq. 24, 26, 27) ---
   double mag_noise_ut = 0.5;      ///< 1-sigma of one magnetometer sample, µT
   double mag_gate_ut = 2.0;       ///< eq. 27 for the field: max ||m_H| - |m_D||, µT
@@ -91,9 +92,9 @@ struct FingerFilterParams {
   double mag_gate_weight = 1.0;  ///< sigma added per µT of gate error (-)
   bool use_magnetometer = true;
   // --- joint constraints (eq. 29-32), 1-sigma of the pseudo-measurement ---
-  double mcp_pro_sigma_deg = 3.0;   ///< MCP (fingers and thumb) pronation
-  double ip_abd_sigma_deg = 3.0;    ///< PIP, DIP, thumb IP abduction
-  double ip_pro_sigma_deg = 3.0;    ///< PIP, DIP, thumb IP pronation
+  double mcp_pro_sigma_deg = 10.0;  ///< MCP (fingers and thumb) pronation
+  double ip_abd_sigma_deg = 5.0;    ///< PIP, DIP, thumb IP abduction
+  double ip_pro_sigma_deg = 5.0;    ///< PIP, DIP, thumb IP pronation
   double cmc_pro_sigma_deg = 10.0;  ///< thumb CMC pronation (nearly free); <= 0: off
   /// true: the constraints at every instant (200 Hz); false: at the accelerometer instants
   /// (100 Hz), half the cost for the same steady state.
