@@ -16,7 +16,7 @@ sensor_timeout_s: 0.1
 finger:   # one relative-orientation filter per finger and thumb (estimator/.../finger_filter.h)
   gyr_noise_rad_s_sqrt_hz: 5.0e-4       # Table 1 e_omega (5e-4), read as a density; LSM330DLC datasheet 0.03 dps/sqrt(Hz)
   gyr_bias_rw_rad_s2_sqrt_hz: 1.0e-4    # Table 1 e_b (1e-4), read as the bias random-walk density
-  gyr_motion_noise_rad_sqrt_rad: 0.01   # rotation variance k^2 |theta| per step for the gyroscope's scale/misalignment errors (handkin; chosen on simulated flat_repeat/mold_repeat/rapid, docs/estimator.md)
+  gyr_motion_noise_rad_sqrt_rad: 0.005  # rotation variance k^2 |theta| per step for the gyroscope's scale/misalignment errors (handkin; chosen on simulated flat_repeat/mold_repeat/rapid, docs/estimator.md)
   acc_noise_m_s2: 4.0e-2                # Table 1 e_a (4e-2 m/s^2), 1-sigma of one sample
   acc_gate_m_s2: 1.0                    # eq. 27 epsilon_a for accelerometer pairs (paper: no value), m/s^2
   acc_gyr_gate_rad_s: 20.0              # eq. 28 epsilon_b (paper: no value); loose because the lever arms are compensated, rad/s
@@ -31,8 +31,8 @@ finger:   # one relative-orientation filter per finger and thumb (estimator/.../
   mag_gate_weight: 1.0                  # sigma added per uT of magnitude mismatch
   use_magnetometer: true                # false: magnetometer-free operation
   mcp_pro_sigma_deg: 10.0               # eq. 29-31, MCP no pronation (Table 1 e_gamma = 1e-5 deg makes the constraint rigid and fights the real joints; 10 deg with the motion noise, docs/estimator.md)
-  ip_abd_sigma_deg: 5.0                 # eq. 32, PIP/DIP/IP no abduction (Table 1 e_beta = 1e-5 deg, relaxed likewise)
-  ip_pro_sigma_deg: 5.0                 # eq. 32, PIP/DIP/IP no pronation
+  ip_abd_sigma_deg: 10.0                # eq. 32, PIP/DIP/IP no abduction (Table 1 e_beta = 1e-5 deg, relaxed likewise)
+  ip_pro_sigma_deg: 10.0                # eq. 32, PIP/DIP/IP no pronation
   cmc_pro_sigma_deg: 10.0               # thumb CMC: nearly free, a loose pronation prior, deg (<= 0: off)
   constraints_every_instant: false      # constraints at 100 Hz (the accelerometer instants); true: at 200 Hz (paper: every iteration)
   joseph_form: false                    # false: P - K S K^T symmetrised (a third of the cost); true: Joseph form

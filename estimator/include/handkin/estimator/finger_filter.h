@@ -68,7 +68,7 @@ struct FingerFilterParams {
   /// k^2 |theta_s| (rad^2) on every axis of sensor s's rotation, theta_s its rotation over the
   /// step (rad), k in rad/sqrt(rad). 0: off (handkin; the paper has no such term;
   /// docs/estimator.md).
-  double gyr_motion_noise_rad_sqrt_rad = 0.01;
+  double gyr_motion_noise_rad_sqrt_rad = 0.005;
   // --- accelerometer pairs (eq. 23, 26-28) ---
   double acc_noise_m_s2 = 4e-2;      ///< 1-sigma of one accelerometer sample (Table 1 e_a)
   double acc_gate_m_s2 = 1.0;        ///< eq. 27 epsilon_a: max ||f_p| - |f_c||, m/s^2
@@ -93,8 +93,8 @@ struct FingerFilterParams {
   bool use_magnetometer = true;
   // --- joint constraints (eq. 29-32), 1-sigma of the pseudo-measurement ---
   double mcp_pro_sigma_deg = 10.0;  ///< MCP (fingers and thumb) pronation
-  double ip_abd_sigma_deg = 5.0;    ///< PIP, DIP, thumb IP abduction
-  double ip_pro_sigma_deg = 5.0;    ///< PIP, DIP, thumb IP pronation
+  double ip_abd_sigma_deg = 10.0;    ///< PIP, DIP, thumb IP abduction
+  double ip_pro_sigma_deg = 10.0;    ///< PIP, DIP, thumb IP pronation
   double cmc_pro_sigma_deg = 10.0;  ///< thumb CMC pronation (nearly free); <= 0: off
   /// true: the constraints at every instant (200 Hz); false: at the accelerometer instants
   /// (100 Hz), half the cost for the same steady state.
