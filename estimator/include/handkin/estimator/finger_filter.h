@@ -23,14 +23,17 @@
 //   dtheta_j' = Rc^T dtheta_j + Rc^T R_j^T Jl(theta_j) dt (db_j + n_j) - Jr(theta_{j+1}) dt
 //               (db_{j+1} + n_{j+1}),      Rc = exp(theta_{j+1}),  R_j = R(q[j]) before the step,
 //   db_s' = db_s + n_bs,
-// with n_s the gyroscope white noise (density gyr_noise) and n_bs the bias random walk (eq. 20).
+// with n_s the gyroscope white noise (density gyr_noise) and n_bs the bias random walk (eq. 20);
+// the motion noise adds the variance gyr_motion_noise^2 |theta_s| per axis to n_s dt (scale-factor
+// and misalignment errors grow with the angle turned).
 //
 // Measurement updates (eq. 12-15, Joseph form, the error injected and reset after each):
 //  - accelerometer pair of joint j (eq. 23, 25, 26): the specific forces of parent and child
 //    moved to the joint centre with the lever arms, f_joint = f_imu - (alpha x r + w x (w x r)),
 //    so that f_parent = R_j f_child; residual y = f_p - R_j f_c, H_dtheta_j = -R_j [f_c]x.
 //    Gates (eq. 27-28): ||f_p| - |f_c|| < acc_gate_m_s2 and |w_p|, |w_c| < acc_gyr_gate_rad_s;
-//    the noise variance grows with the gate error: R = (2 acc_noise^2 + (k e)^2) I.
+//    the noise variance grows with the gate error and with the removed lever-arm terms d_p, d_c
+//    (their norms, m/s^2): R = (2 acc_noise^2 + (k e)^2 + (acc_dynamic_weight (d_p + d_c))^2) I.
 //  - magnetometer pair hand-fingertip (eq. 24-26): m_H = R_H_D m_D, R_H_D = R_0 R_1 R_2;
 //    H_dtheta_j = -R_H_cj [R_cj_D m_D]x with cj the child segment of joint j.
 //    Gates: ||m_H| - |m_D|| < mag_gate_ut; when both accelerometers read about g, the
@@ -93,8 +96,8 @@ struct FingerFilterParams {
   bool use_magnetometer = true;
   // --- joint constraints (eq. 29-32), 1-sigma of the pseudo-measurement ---
   double mcp_pro_sigma_deg = 10.0;  ///< MCP (fingers and thumb) pronation
-  double ip_abd_sigma_deg = 10.0;    ///< PIP, DIP, thumb IP abduction
-  double ip_pro_sigma_deg = 10.0;    ///< PIP, DIP, thumb IP pronation
+  double ip_abd_sigma_deg = 10.0;   ///< PIP, DIP, thumb IP abduction
+  double ip_pro_sigma_deg = 10.0;   ///< PIP, DIP, thumb IP pronation
   double cmc_pro_sigma_deg = 10.0;  ///< thumb CMC pronation (nearly free); <= 0: off
   /// true: the constraints at every instant (200 Hz); false: at the accelerometer instants
   /// (100 Hz), half the cost for the same steady state.
