@@ -302,6 +302,16 @@ void HandFilter::rest_update_(const ImuSample& s) {
         static_cast<double>(s.t_ns - s_.rest_candidate_since_ns) * kNsToS >= p_.rest_min_s) {
       s_.at_rest = true;
       ++s_.diagnostics.zero_velocity_resets;
+      // At the start of a rest the aiding velocity u still holds what the leaky integration
+      // kept of the motion before (u is a high-passed velocity, not zero when the hand stops
+      // after a net displacement), not only the tilt error. Feeding that to the tight
+      // zero-velocity update would turn it into a tilt correction (a jump of tens of degrees
+      // after minutes without rest). So u restarts at zero, uncorrelated, with the ZUPT's
+      // variance; during the rest the ZUPT then sees only the drift the tilt error causes.
+      s_.u_G_m_s.setZero();
+      s_.P.block<3, 6>(6, 0).setZero();
+      s_.P.block<6, 3>(0, 6).setZero();
+      s_.P.block<3, 3>(6, 6) = p_.zupt_sigma_m_s * p_.zupt_sigma_m_s * Mat3d::Identity();
     }
   } else {
     s_.rest_candidate = false;

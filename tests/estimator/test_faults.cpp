@@ -444,5 +444,26 @@ TEST(Faults, SensorTimeoutIsATunableValidatedLikeTheOthers) {
   EXPECT_THROW(HandEstimator(free_rec().truth, p), std::invalid_argument);
 }
 
+// After minutes of motion without a rest, the first rest must not turn what the aiding velocity
+// kept of the motion into a tilt correction (it did: a jump of 23 deg at the end of a 5-minute
+// `free` recording, 47 deg after 60 minutes; bench/estimator/long_run). The hand alone is
+// simulated (the fingers play no part in the hand filter).
+TEST(Faults, FirstRestAfterMinutesOfMotionKeepsTheHandOrientation) {
+  sim::SimOptions o;
+  o.protocol = "free";
+  o.seed = 1;
+  o.duration_s = 300.0;
+  o.fingers = 0;
+  const sim::SimRecording rec = sim::simulate(o);
+  const Result r = run(rec, rec.samples);
+  ASSERT_TRUE(r.covariances_ok);
+  const double before = hand_worst_deg(rec, r, 280.0, 296.0);
+  const double at_rest = hand_worst_deg(rec, r, 296.0, 300.0);
+  std::printf("hand worst error: 280-296 s %.2f deg, 296-300 s (first rest) %.2f deg\n", before,
+              at_rest);
+  EXPECT_LT(before, 10.0);
+  EXPECT_LT(at_rest, before + 3.0);
+}
+
 }  // namespace
 }  // namespace handkin
