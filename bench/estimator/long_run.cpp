@@ -185,8 +185,8 @@ int main(int argc, char** argv) {
   const double rss_start = current_rss_mb();
   std::printf("streaming; RSS before the first sample %.1f MB (peak %.1f MB)\n", rss_start,
               peak_rss_mb());
-  std::printf("%8s %9s %9s %9s %10s %9s %9s %9s\n", "minutes", "tips_mm", "index_mm", "joint_deg",
-              "hand_max", "invalid", "peak_MB", "rss_MB");
+  std::printf("%8s %9s %9s %9s %10s %9s %9s %9s %9s\n", "minutes", "tips_mm", "index_mm",
+              "joint_deg", "hand_max", "at_s", "invalid", "peak_MB", "rss_MB");
   std::fflush(stdout);
 
   const auto t_stream = std::chrono::steady_clock::now();
