@@ -1,0 +1,3 @@
+format: handkin-recording/1
+side: right
+protocol: free
