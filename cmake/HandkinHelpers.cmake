@@ -20,8 +20,18 @@ endfunction()
 function(handkin_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
   if(HANDKIN_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
-    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+    # Every UBSan finding aborts (no recovery), so a test with undefined behaviour fails.
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined
+      -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined -fno-sanitize-recover=all)
+    # Under __SANITIZE_ADDRESS__ Eigen switches to its own offset ("handmade") aligned malloc,
+    # while the system Ceres, built without ASan, allocates and frees Eigen matrices with plain
+    # malloc/free: a matrix resized in one and freed in the other is a bad free or a read before
+    # the block. Keep the allocator Ceres uses (glibc and ASan malloc are 16-byte aligned on
+    # x86-64; Eigen asserts it, and assertions are on in this build).
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+    # gcc's -Wmaybe-uninitialized misfires on Eigen's aliasing check with ASan at -O1.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
   endif()
 endfunction()
 
