@@ -15,7 +15,8 @@ packages=(
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev         # bench/
   python3 python3-yaml     # ../shared/tools/spec_check.py (format cross-check in tests)
-  clang libclang-rt-14-dev # libFuzzer targets (scripts/fuzz.sh)
+  clang libclang-rt-14-dev # libFuzzer targets (scripts/fuzz.sh): clang 14 + libFuzzer runtime
+  libasan8 libubsan1       # gcc's ASan/LSan + UBSan runtimes (scripts/sanitize.sh; come with gcc)
 )
 
 missing=()
