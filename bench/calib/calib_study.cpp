@@ -1,6 +1,10 @@
 // Accuracy study: simulated `calibration` recordings of several subjects, fitted by the
 // functional and the paper method, compared with truth.yaml (which only this study reads).
-// Usage: calib_study [N_SUBJECTS=5] [--no-noise]
+// Usage: calib_study [N_SUBJECTS=5] [--seeds A-B] [--no-noise] [--ideal-joints] [--detail]
+//                    [--functional-only]
+// N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
+// several runs). --detail prints every segment's errors, the rotation error as a rotation vector
+// in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
 // Prints a Markdown table per method (medians and worst cases) and the share of errors within
 // three reported standard deviations, plus the fit time per subject on one core.
 #include <algorithm>
@@ -32,8 +36,15 @@ struct Errors {
   int within = 0, total = 0;
 };
 
+bool g_detail = false;
+
 void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
   e.q_deg.push_back(angle_between(fit.hand_q_seg_imu, truth.hand_q_seg_imu) * kDegPerRad);
+  if (g_detail) {
+    const Vec3d d =
+        quat_log<double>(fit.hand_q_seg_imu * truth.hand_q_seg_imu.conjugate()) * kDegPerRad;
+    std::printf("  hand q %.2f [%6.2f %6.2f %6.2f]\n", e.q_deg.back(), d[0], d[1], d[2]);
+  }
   auto count3 = [&](double err, double sd) {
     ++e.total;
     if (err <= 3.0 * sd) ++e.within;
@@ -43,6 +54,9 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
     const FingerModel &a = fit.finger(f), &b = truth.finger(f);
     const Vec3d dr = a.root_centre_mm - b.root_centre_mm;
     e.root_mm.push_back(dr.norm());
+    if (g_detail)
+      std::printf("  %-6s root centre error [%6.2f %6.2f %6.2f] mm\n",
+                  std::string(finger_name(f)).c_str(), dr[0], dr[1], dr[2]);
     const FingerUncertainty* fu =
         fit.uncertainty ? &*fit.uncertainty->fingers[static_cast<int>(f)] : nullptr;
     if (fu && fu->root_centre_mm)
@@ -57,6 +71,21 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
       e.p_imu_mm.push_back(dp.norm());
       e.neutral_deg.push_back(angle_between(a.joints[k].q_neutral, b.joints[k].q_neutral) *
                               kDegPerRad);
+      if (g_detail) {
+        // Error rotation in the segment frame: R_fit = Exp(d) R_true (seg ← imu).
+        const Vec3d d = quat_log<double>(sa.q_seg_imu * sb.q_seg_imu.conjugate()) * kDegPerRad;
+        std::printf(
+            "  %-6s %d q %5.2f [%6.2f %6.2f %6.2f] sd [%s] p %5.2f len %5.2f neutral %6.2f\n",
+            std::string(finger_name(f)).c_str(), k, dq, d[0], d[1], d[2],
+            fu && fu->segments[k].q_seg_imu_deg
+                ? (std::to_string((*fu->segments[k].q_seg_imu_deg)[0]).substr(0, 4) + " " +
+                   std::to_string((*fu->segments[k].q_seg_imu_deg)[1]).substr(0, 4) + " " +
+                   std::to_string((*fu->segments[k].q_seg_imu_deg)[2]).substr(0, 4))
+                      .c_str()
+                : "-",
+            dp.norm(), sa.length_mm() - sb.length_mm(),
+            angle_between(a.joints[k].q_neutral, b.joints[k].q_neutral) * kDegPerRad);
+      }
       if (fu && fu->segments[k].q_seg_imu_deg) {
         const Vec3d d = quat_log<double>(sb.q_seg_imu.conjugate() * sa.q_seg_imu) * kDegPerRad;
         for (int c = 0; c < 3; ++c) count3(std::abs(d[c]), (*fu->segments[k].q_seg_imu_deg)[c]);
@@ -86,25 +115,44 @@ void print(const char* name, const Errors& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int n = 5;
-  bool noise = true;
+  int first = 1, last = 5;
+  bool noise = true, ideal_joints = false, paper_too = true;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--no-noise") == 0)
+    if (std::strcmp(argv[i], "--no-noise") == 0) {
       noise = false;
-    else
-      n = std::atoi(argv[i]);
+    } else if (std::strcmp(argv[i], "--ideal-joints") == 0) {
+      ideal_joints = true;
+    } else if (std::strcmp(argv[i], "--detail") == 0) {
+      g_detail = true;
+    } else if (std::strcmp(argv[i], "--functional-only") == 0) {
+      paper_too = false;
+    } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
+      if (std::sscanf(argv[++i], "%d-%d", &first, &last) != 2 || first < 0 || last < first) {
+        std::fprintf(stderr, "--seeds: found '%s', expected A-B with 0 <= A <= B\n", argv[i]);
+        return 2;
+      }
+    } else {
+      first = 1;
+      last = std::atoi(argv[i]);
+      if (last < 1) {
+        std::fprintf(stderr, "found '%s', expected a number of subjects >= 1\n", argv[i]);
+        return 2;
+      }
+    }
   }
+  const int n = last - first + 1;
   Errors functional, paper;
-  for (int s = 1; s <= n; ++s) {
+  for (int s = first; s <= last; ++s) {
     sim::SimOptions so;
     so.protocol = "calibration";
     so.seed = static_cast<std::uint64_t>(s);
     so.sensor_errors = noise;
+    so.ideal_joints = ideal_joints;
     const sim::SimRecording rec = sim::simulate(so);
     const calib::CalibRecording cr =
         calib::make_recording(rec.meta, rec.samples, "subject " + std::to_string(s));
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
-    for (int m = 0; m < 2; ++m) {
+    for (int m = 0; m < (paper_too ? 2 : 1); ++m) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
       const auto t0 = std::chrono::steady_clock::now();
@@ -113,12 +161,14 @@ int main(int argc, char** argv) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       Errors& e = m == 0 ? functional : paper;
       e.time_s.push_back(dt);
+      if (g_detail) std::printf(" %s, seed %d:\n", m == 0 ? "functional" : "paper", s);
       compare(fit, rec.truth, e);
     }
   }
-  std::printf("\n%d subjects, protocol calibration, %s\n", n,
-              noise ? "sensor errors on (SPEC §9)" : "ideal sensors");
+  std::printf("\n%d subjects (seeds %d-%d), protocol calibration, %s%s\n", n, first, last,
+              noise ? "sensor errors on (SPEC §9)" : "ideal sensors",
+              ideal_joints ? ", ideal joints" : "");
   print("functional", functional);
-  print("paper (eq. 34 + anthropometry)", paper);
+  if (paper_too) print("paper (eq. 34 + anthropometry)", paper);
   return 0;
 }

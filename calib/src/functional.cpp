@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "handkin/calib/costs.h"
+#include "handkin/calib/pinch.h"
 #include "handkin/io/errors.h"
 #include "handkin/model/anthropometry.h"
 
@@ -111,7 +112,15 @@ struct Refinement {
         add_block(p.c_p[i].data(), 3);
         add_block(p.c_c[i].data(), 3);
         const JointSamples& J = js[i];
-        if (J.hinge.size() >= kMinHingeSamples) {
+        if (J.relative.size() >= kMinHingeSamples) {
+          for (const RelativeSample& h : J.relative)
+            hinge_ids[i].push_back(problem.AddResidualBlock(
+                RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, sig.hinge[i]),
+                new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
+                p.j_p[i].data(), p.j_c[i].data()));
+          problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, p.x[par].data(),
+                                   p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data());
+        } else if (J.hinge.size() >= kMinHingeSamples) {
           for (const HingeSample& h : J.hinge)
             hinge_ids[i].push_back(problem.AddResidualBlock(
                 HingeGyroCost::Create(h.w_p, h.w_c, sig.hinge[i]),
@@ -238,7 +247,11 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       const int i = joint_index(f, k);
       const SensorId par = parent_sensor(f, k), ch = sensor_id(f, k);
       js[i] = collect_joint_samples(recs, f, k, o);
-      if (js[i].hinge.size() >= kMinHingeSamples) {
+      if (js[i].relative.size() >= kMinHingeSamples) {
+        const AxisFit af = fit_relative_axes(js[i].relative, p.x[par], p.x[ch]);
+        p.j_p[i] = af.j_p;
+        p.j_c[i] = af.j_c;
+      } else if (js[i].hinge.size() >= kMinHingeSamples) {
         const AxisFit af = fit_hinge_axes(js[i].hinge, p.x[par], p.x[ch], o);
         p.j_p[i] = af.j_p;
         p.j_c[i] = af.j_c;
@@ -295,10 +308,15 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       const int i = joint_index(f, k);
       const Vec3d d = k < 2 ? Vec3d(p.c_p[i + 1] - p.c_c[i]) : Vec3d(-p.c_c[i]);
       const Vec3d y = segment_axes_in_imu<double>(p.x[sensor_id(f, k)], p.j_c[i]).col(1);
-      if (y.dot(d) < 0) p.j_c[i] = -p.j_c[i];
+      if (y.dot(d) < 0) {
+        p.j_c[i] = -p.j_c[i];
+        // A pair from the relative rate is one physical axis: its signs go together.
+        if (js[i].relative.size() >= kMinHingeSamples) p.j_p[i] = -p.j_p[i];
+      }
     }
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const int i = joint_index(f, k);
+      if (js[i].relative.size() >= kMinHingeSamples) continue;
       if (p.j_p[i].dot(parent_R_imu_seg(p, f, k).col(2)) < 0) p.j_p[i] = -p.j_p[i];
     }
     p.tip_mm[static_cast<int>(f)] = segment_length_coefficient(f, 2) * p.L;
@@ -390,8 +408,24 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       // Measured residual spread per joint.
       for (int i = 0; i < kNumJoints; ++i) {
         std::vector<double> eh, el;
-        for (const HingeSample& h : js[i].hinge)
-          eh.push_back(h.w_p.cross(p.j_p[i]).norm() - h.w_c.cross(p.j_c[i]).norm());
+        if (js[i].relative.size() >= kMinHingeSamples) {
+          // Both components perpendicular to the axis, one sequence after the other.
+          const Mat3d R0 =
+              triad<double>(p.x[parent_sensor(static_cast<Finger>(i / 3), i % 3)], p.j_p[i]) *
+              triad<double>(p.x[i + 1], p.j_c[i]).transpose();
+          const Vec3d jc = p.j_c[i].normalized();
+          const Vec3d e1 = jc.unitOrthogonal(), e2 = jc.cross(e1);
+          std::vector<double> second;
+          for (const RelativeSample& h : js[i].relative) {
+            const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
+            eh.push_back(u.dot(e1));
+            second.push_back(u.dot(e2));
+          }
+          eh.insert(eh.end(), second.begin(), second.end());
+        } else {
+          for (const HingeSample& h : js[i].hinge)
+            eh.push_back(h.w_p.cross(p.j_p[i]).norm() - h.w_c.cross(p.j_c[i]).norm());
+        }
         for (const LeverSample& l : js[i].lever)
           el.push_back((l.a_p + l.G_p * (1e-3 * p.c_p[i])).norm() -
                        (l.a_c + l.G_c * (1e-3 * p.c_c[i])).norm());
@@ -454,6 +488,21 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           }
         }
       }
+    }
+  }
+  // Fingertips of the thumb and the index from the pinches (pinch.h), the rest of the model held.
+  std::optional<PinchFit> pinch;
+  {
+    const HandDimensions dims{p.L, p.B};
+    const std::array<double, 2> prior{segment_length_coefficient(Finger::kThumb, 2) * p.L,
+                                      segment_length_coefficient(Finger::kIndex, 2) * p.L};
+    const std::array<double, 2> prior_sd{segment_length_sd_mm(Finger::kThumb, 2, dims),
+                                         segment_length_sd_mm(Finger::kIndex, 2, dims)};
+    pinch = fit_pinch_tips(recs, model, prior, prior_sd);
+    if (pinch) {
+      p.tip_mm[static_cast<int>(Finger::kThumb)] = pinch->tip_mm[0];
+      p.tip_mm[static_cast<int>(Finger::kIndex)] = pinch->tip_mm[1];
+      model = assemble_model(p);
     }
   }
   for (int i = 0; i < kNumJoints; ++i) {
@@ -567,9 +616,30 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         const double len_prior = segment_length_sd_mm(f, k, d0);
         const Vec3d nc = model.finger(f).segments[k].next_centre_mm;
         const double len_sd = std::abs(nc.normalized().dot(*su.next_centre_mm));
-        if (k == 2)
+        const int pf = f == Finger::kThumb ? 0 : (f == Finger::kIndex ? 1 : -1);
+        if (k == 2 && pinch && pf >= 0) {
+          // The pinch fit's own standard deviation replaces the prior's along the bone.
+          (*su.next_centre_mm)[1] = pinch->sd_mm[pf];
+          const std::string seen = "from " + std::to_string(pinch->contacts) +
+                                   " pinch contacts (tip-to-tip RMS " +
+                                   fmt(pinch->residual_rms_mm) + " mm)";
+          const double ratio = pinch->sd_mm[pf] / len_prior;
+          if (ratio > o.not_excited_ratio)
+            verdict(seg + ".next_centre_mm", Verdict::kNotExcited,
+                    "fingertip length " + seen + ", no better than the regression prior: sd " +
+                        fmt(pinch->sd_mm[pf]) + " mm, prior " + fmt(len_prior) + " mm");
+          else if (ratio > o.weak_ratio)
+            verdict(seg + ".next_centre_mm", Verdict::kWeak,
+                    "fingertip length " + seen + ", little beyond the prior: sd " +
+                        fmt(pinch->sd_mm[pf]) + " mm, prior " + fmt(len_prior) + " mm");
+          else
+            verdict(seg + ".next_centre_mm", Verdict::kIdentified,
+                    "fingertip length " + seen + ": sd " + fmt(pinch->sd_mm[pf]) + " mm");
+        } else if (k == 2)
           verdict(seg + ".next_centre_mm", Verdict::kNotExcited,
-                  "no pinch in the recording: fingertip length from the regression prior");
+                  pf >= 0 ? "no pinch in the recording: fingertip length from the regression prior"
+                          : "fingertip length from the regression prior (a pinch fits only the "
+                            "thumb and the index)");
         else
           prior_verdict(seg + ".next_centre_mm", len_sd, len_prior,
                         "segment length from the regression prior");

@@ -89,10 +89,151 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
       }
     }
   }
+  // Relative-rate hinge samples: every joint is a hinge in the flex phases.
+  for (const CalibRecording& r : recs) {
+    if (!r.has_sensor(js.parent) || !r.has_sensor(js.child)) continue;
+    for (const PhaseSpan& p : r.spans("flex")) {
+      const auto from = nearest_flat(r, p.begin, p.end);
+      if (!from) continue;
+      const std::vector<Quatd> dp = strapdown(r, js.parent, *from, p.begin, p.end);
+      const std::vector<Quatd> dc = strapdown(r, js.child, *from, p.begin, p.end);
+      const SensorSeries& P = r.sensors[js.parent];
+      const SensorSeries& C = r.sensors[js.child];
+      for (std::size_t n = p.begin; n < p.end; ++n) {
+        const double rate = std::max(P.gyr_rad_s[n].norm(), C.gyr_rad_s[n].norm());
+        if (rate < options.min_motion_rad_s) continue;
+        js.relative.push_back(
+            {C.gyr_rad_s[n], dp[n - p.begin] * P.gyr_rad_s[n], dc[n - p.begin].toRotationMatrix()});
+      }
+    }
+  }
+  thin(js.relative, options.max_samples_per_joint);
   thin(js.hinge, options.max_samples_per_joint);
   thin(js.lever, options.max_samples_per_joint);
   thin(js.hinge_other, options.max_samples_per_joint);
   return js;
+}
+
+std::vector<Quatd> strapdown(const CalibRecording& r, SensorId s, std::size_t from,
+                             std::size_t begin, std::size_t end) {
+  const std::vector<Vec3d>& w = r.sensors[s].gyr_rad_s;
+  const std::vector<Vec3d>& dw = r.sensors[s].dgyr_rad_s2;
+  std::vector<Quatd> out(end > begin ? end - begin : 0, Quatd::Identity());
+  auto qdot = [](const Quatd& q, const Vec3d& om) {
+    const Quatd p = q * Quatd(0.0, om.x(), om.y(), om.z());
+    return Eigen::Vector4d(0.5 * p.w(), 0.5 * p.x(), 0.5 * p.y(), 0.5 * p.z());
+  };
+  auto add = [](const Quatd& q, const Eigen::Vector4d& d, double h) {
+    return Quatd(q.w() + h * d[0], q.x() + h * d[1], q.y() + h * d[2], q.z() + h * d[3]);
+  };
+  // One RK4 step from grid index a to b = a ± 1 (h signed).
+  auto step = [&](const Quatd& q, std::size_t a, std::size_t b, double h) {
+    const Vec3d wm = 0.5 * (w[a] + w[b]) + (h / 8.0) * (dw[a] - dw[b]);
+    const Eigen::Vector4d k1 = qdot(q, w[a]);
+    const Eigen::Vector4d k2 = qdot(add(q, k1, 0.5 * h), wm);
+    const Eigen::Vector4d k3 = qdot(add(q, k2, 0.5 * h), wm);
+    const Eigen::Vector4d k4 = qdot(add(q, k3, h), w[b]);
+    const Eigen::Vector4d d = (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+    return add(q, d, h).normalized();
+  };
+  Quatd q = Quatd::Identity();
+  if (from <= begin) {
+    for (std::size_t n = from; n < end; ++n) {
+      if (n >= begin) out[n - begin] = q;
+      if (n + 1 < r.size) q = step(q, n, n + 1, r.dt_s);
+    }
+  } else {
+    for (std::size_t n = from; n > begin;) {
+      q = step(q, n, n - 1, -r.dt_s);
+      --n;
+      if (n < end) out[n - begin] = q;
+    }
+  }
+  return out;
+}
+
+std::optional<std::size_t> nearest_flat(const CalibRecording& r, std::size_t begin,
+                                        std::size_t end) {
+  std::optional<std::size_t> from;
+  std::size_t best = static_cast<std::size_t>(-1);
+  for (const PhaseSpan& fl : r.spans("flat")) {
+    if (fl.end <= fl.begin) continue;
+    if (fl.end <= begin && begin - fl.end < best) {
+      best = begin - fl.end;
+      from = fl.end - 1;
+    } else if (fl.begin >= end && fl.begin - end < best) {
+      best = fl.begin - end;
+      from = fl.begin;
+    }
+  }
+  return from;
+}
+
+namespace {
+
+/// Relative rate of every sample for the flat-pose relative orientation R0 (child → parent).
+Mat3d relative_scatter(const std::vector<RelativeSample>& samples, const Mat3d& R0) {
+  Mat3d S = Mat3d::Zero();
+  for (const RelativeSample& s : samples) {
+    const Vec3d u = s.w_c - s.D_c.transpose() * (R0.transpose() * s.v_p);
+    S += u * u.transpose();
+  }
+  return S;
+}
+
+}  // namespace
+
+AxisFit fit_relative_axes(const std::vector<RelativeSample>& samples, const Vec3d& x_p,
+                          const Vec3d& x_c) {
+  AxisFit out;
+  if (samples.empty()) return out;
+  const Mat3d Ra = Quatd::FromTwoVectors(x_c, x_p).toRotationMatrix();
+  auto R0_of = [&](double psi) {
+    return Mat3d(Ra * Eigen::AngleAxisd(psi, x_c.normalized()).toRotationMatrix());
+  };
+  // Energy of the relative rate off its principal axis.
+  auto off_axis = [&](double psi) {
+    const Mat3d S = relative_scatter(samples, R0_of(psi));
+    const Vec3d ev = Eigen::SelfAdjointEigenSolver<Mat3d>(S).eigenvalues();
+    return ev[0] + ev[1];
+  };
+  double best_psi = 0.0, best = 1e300;
+  for (int i = 0; i < 180; ++i) {
+    const double psi = i * kPi / 90.0;
+    const double c = off_axis(psi);
+    if (c < best) {
+      best = c;
+      best_psi = psi;
+    }
+  }
+  // Golden section on [ψ - 2°, ψ + 2°].
+  double a = best_psi - kPi / 90.0, b = best_psi + kPi / 90.0;
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c1 = b - g * (b - a), c2 = a + g * (b - a);
+  double f1 = off_axis(c1), f2 = off_axis(c2);
+  for (int it = 0; it < 60; ++it) {
+    if (f1 < f2) {
+      b = c2;
+      c2 = c1;
+      f2 = f1;
+      c1 = b - g * (b - a);
+      f1 = off_axis(c1);
+    } else {
+      a = c1;
+      c1 = c2;
+      f1 = f2;
+      c2 = a + g * (b - a);
+      f2 = off_axis(c2);
+    }
+  }
+  const double psi = 0.5 * (a + b);
+  const Mat3d R0 = R0_of(psi);
+  Eigen::SelfAdjointEigenSolver<Mat3d> es(relative_scatter(samples, R0));
+  out.j_c = es.eigenvectors().col(2).normalized();
+  out.j_p = (R0 * out.j_c).normalized();
+  out.rms_rad_s =
+      std::sqrt(std::max(0.0, es.eigenvalues()[0] + es.eigenvalues()[1]) / samples.size());
+  return out;
 }
 
 Vec3d principal_axis(const std::vector<Vec3d>& v) {

@@ -103,6 +103,76 @@ struct HingeGyroCost {
   double s_, eps_;
 };
 
+/// Orthonormal frame [x̂, n, x̂ × n] with n = (x̂ × j)/|x̂ × j|: fixed by an up direction x and an
+/// axis j (TRIAD). Two IMUs that see the same x and the same j have R_a_b = T_a T_bᵀ.
+template <typename T>
+Mat3<T> triad(const Vec3<T>& x_in, const Vec3<T>& j) {
+  const Vec3<T> x = x_in.normalized();
+  const Vec3<T> n = x.cross(j).normalized();
+  Mat3<T> M;
+  M.col(0) = x;
+  M.col(1) = n;
+  M.col(2) = x.cross(n);
+  return M;
+}
+
+/* Hinge on the relative angular velocity. In the flat pose both IMUs see the same up (x_p, x_c)
+ * and the joint axis (j_p, j_c) is one physical axis, so their relative orientation there is
+ *   R0 = R_imup_imuc(flat) = T(x_p, j_p) T(x_c, j_c)ᵀ            (triad(), exact for a hinge).
+ * Strapdown of both gyroscopes from that flat pose gives each IMU's rotation since then, Δ_p(t),
+ * Δ_c(t) (R_G_imu(t) = R_G_imu(flat) Δ(t)), hence R_imup_imuc(t) = Δ_pᵀ R0 Δ_c and the joint's
+ * relative angular velocity in the child's axes, which for a hinge lies along j_c:
+ *
+ *   u = ω_c - Δ_cᵀ R0ᵀ v_p,   v_p = Δ_p ω_p (parent rate in its flat-pose axes),
+ *   r = (u × ĵ_c) / σ          (3 residuals, 2 independent; σ in rad/s)
+ *
+ * Unlike HingeGyroCost this does not degenerate when parent and child turn about nearly the same
+ * axis (a finger flexing MCP and PIP together), and it fixes j_p's azimuth about x_p (the joint
+ * neutral) even when the parent hardly turns. j_p's elevation from x_p does not enter
+ * (HingeElevationCost ties it to j_c's).
+ */
+struct RelativeHingeCost {
+  RelativeHingeCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c, double sigma_rad_s)
+      : w_c_(w_c), v_p_(v_p), D_c_(D_c), s_(sigma_rad_s) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, jc).transpose();
+    const Vec3<T> u =
+        w_c_.cast<T>() - D_c_.cast<T>().transpose() * (R0.transpose() * v_p_.cast<T>());
+    const Vec3<T> e = u.cross(jc.normalized());
+    for (int i = 0; i < 3; ++i) r[i] = e[i] / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c,
+                                     double sigma_rad_s) {
+    return new ceres::AutoDiffCostFunction<RelativeHingeCost, 3, 3, 3, 3, 3>(
+        new RelativeHingeCost(w_c, v_p, D_c, sigma_rad_s));
+  }
+  Vec3d w_c_, v_p_;
+  Mat3d D_c_;
+  double s_;
+};
+
+/* One physical axis makes the same angle with the common up in both IMUs:
+ *
+ *   r = ( x̂_p · ĵ_p - x̂_c · ĵ_c ) / σ
+ */
+struct HingeElevationCost {
+  explicit HingeElevationCost(double sigma) : s_(sigma) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c);
+    r[0] = (xp.normalized().dot(jp.normalized()) - xc.normalized().dot(jc.normalized())) / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double sigma) {
+    return new ceres::AutoDiffCostFunction<HingeElevationCost, 1, 3, 3, 3, 3>(
+        new HingeElevationCost(sigma));
+  }
+  double s_;
+};
+
 /* Rotating lever arm (Seel, Schauer & Raisch 2012, eq. 3; Crabolu et al. 2017): the joint centre
  * is one point of both segments, so its acceleration computed from either IMU must agree. From
  * IMU i with the centre at c_i (in IMU i's axes, relative to its origin) that specific force is

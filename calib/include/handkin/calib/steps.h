@@ -22,12 +22,22 @@ struct LeverSample {
   Mat3d G_p, G_c;
 };
 
+/// One instant of a joint for RelativeHingeCost: the child's rate ω_c (its axes), the parent's
+/// rate in its flat-pose axes v_p = Δ_p ω_p, and the child's rotation since the flat pose Δ_c.
+struct RelativeSample {
+  Vec3d w_c, v_p;
+  Mat3d D_c;
+};
+
 /// The samples of one joint (parent IMU → child IMU) over all recordings.
 struct JointSamples {
   SensorId parent = kHandSensor;
   SensorId child = 1;
   std::vector<HingeSample> hinge;  ///< where the hinge model holds (see collect_joint_samples)
   std::vector<LeverSample> lever;  ///< every moving instant
+  /// Hinge samples on the relative rate (strapdown from the nearest flat pose), from the `flex`
+  /// phases; empty when the recordings label none (then HingeGyroCost on `hinge` is used).
+  std::vector<RelativeSample> relative;
   /// Root joint only, when flex phases are labelled: the moving instants outside them (where
   /// the joint may abduct), kept to tell whether it did.
   std::vector<HingeSample> hinge_other;
@@ -47,6 +57,18 @@ std::optional<Vec3d> flat_up_direction(const std::vector<CalibRecording>& recs, 
 JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Finger f, int k,
                                    const FitOptions& options);
 
+/// Rotation Δ(n) of sensor s since grid index `from`, for every n in [begin, end), with
+/// R_G_imu(n) = R_G_imu(from) Δ(n): RK4 on q̇ = ½ q ⊗ ω with the rate between grid points from
+/// the cubic Hermite of ω and ω̇ (bias-corrected grid gyroscope), forward or backward in time.
+/// [begin, end) must lie entirely after `from` or entirely before it.
+std::vector<Quatd> strapdown(const CalibRecording& rec, SensorId s, std::size_t from,
+                             std::size_t begin, std::size_t end);
+
+/// Grid index to start a strapdown to [begin, end) from: the last sample of the nearest `flat`
+/// phase before, or the first of the nearest after; nullopt without one.
+std::optional<std::size_t> nearest_flat(const CalibRecording& rec, std::size_t begin,
+                                        std::size_t end);
+
 /// Principal axis (unit eigenvector of the largest eigenvalue of Σ v vᵀ); sign arbitrary.
 Vec3d principal_axis(const std::vector<Vec3d>& v);
 
@@ -58,6 +80,13 @@ struct AxisFit {
 /// the child's principal rotation axis and directions perpendicular to the parent's up x_p.
 AxisFit fit_hinge_axes(const std::vector<HingeSample>& samples, const Vec3d& x_p, const Vec3d& x_c,
                        const FitOptions& options);
+
+/// Hinge axes from the relative rate (RelativeHingeCost): the rotation ψ about the common up
+/// that the flat-pose relative orientation leaves free is searched (2° grid, then golden
+/// section) for the relative rate closest to one fixed axis; j_c is then its principal axis and
+/// j_p = R0 j_c (one physical axis: consistent signs).
+AxisFit fit_relative_axes(const std::vector<RelativeSample>& samples, const Vec3d& x_p,
+                          const Vec3d& x_c);
 
 struct CentreFit {
   Vec3d c_p = Vec3d::Zero(), c_c = Vec3d::Zero();  ///< mm, IMU axes

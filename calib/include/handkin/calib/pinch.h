@@ -1,0 +1,49 @@
+// Fingertip lengths of the thumb and the index from tip-to-tip pinches (SPEC §7 `contact`
+// phases: the thumb tip and the index tip coincide).
+//
+// During a contact the two tips are one point. With the model's orientations and the segment
+// orientations during the contact, the tip of finger f in H is (paper eq. 1)
+//   p_tip,f = root_f + R_H_seg0 n_0 + R_H_seg1 n_1 + ℓ_f R_H_seg2 e_y,
+// n_k = next_centre_mm of the proximal and medial segments, ℓ_f the fingertip length (mm), so
+//   p_tip,thumb - p_tip,index = d + ℓ_t u_t - ℓ_i u_i = 0,
+// linear in (ℓ_t, ℓ_i). The segment orientations come from the gyroscopes alone: every IMU's
+// rotation Δ_s(t) since the nearest flat pose (strapdown, trapezoidal rate, bias removed),
+// where all joint angles are 0 and the model gives the relative IMU orientations:
+//   R_imuH_imus(t) = Δ_H(t)^T R_imuH_imus(flat) Δ_s(t),
+//   R_imuH_imus(flat) = R_imuH_H (Π_k R_neutral,k) R_seg_imus,
+//   R_H_seg(t) = R_H_imuH R_imuH_imus(t) R_imus_seg.
+// Each contact's mean residual (3 coordinates, standard deviation sigma_mm each: the chain's
+// geometry and orientation errors, not the sensor noise, which the mean over ~100 samples removes)
+// and the regression prior of each length give a linear least-squares problem; its covariance is
+// scaled by the reduced chi-square when that exceeds 1 (the contacts disagree more than
+// sigma_mm says).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "handkin/calib/data.h"
+#include "handkin/model/hand_model.h"
+
+namespace handkin::calib {
+
+struct PinchFit {
+  int contacts = 0;                ///< contact phases used
+  std::array<double, 2> tip_mm{};  ///< fitted fingertip length: thumb, index (mm)
+  std::array<double, 2> sd_mm{};   ///< their standard deviations (mm)
+  double residual_rms_mm = 0.0;    ///< RMS tip-to-tip distance of the contacts after the fit
+  double chi2_per_dof = 0.0;       ///< of the contact rows and the priors
+};
+
+/// Fits the thumb and index fingertip lengths from the `contact` phases of the recordings, with
+/// the rest of `model` held (it must have the thumb and the index). prior_mm / prior_sd_mm: the
+/// regression's lengths and spread (thumb, index). nullopt when no recording has a contact phase
+/// with a flat phase to start the strapdown from, or a finger is missing.
+std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
+                                       const HandModel& model,
+                                       const std::array<double, 2>& prior_mm,
+                                       const std::array<double, 2>& prior_sd_mm,
+                                       double sigma_mm = 3.0);
+
+}  // namespace handkin::calib

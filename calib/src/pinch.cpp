@@ -1,0 +1,99 @@
+#include "handkin/calib/pinch.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "handkin/calib/steps.h"
+
+namespace handkin::calib {
+
+std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
+                                       const HandModel& model,
+                                       const std::array<double, 2>& prior_mm,
+                                       const std::array<double, 2>& prior_sd_mm, double sigma_mm) {
+  const std::array<Finger, 2> fingers{Finger::kThumb, Finger::kIndex};
+  for (Finger f : fingers)
+    if (!model.has_finger(f)) return std::nullopt;
+  // Rows: 3 per contact (the mean tip-to-tip vector), whitened by sigma_mm.
+  std::vector<Eigen::RowVector2d> rows;
+  std::vector<double> rhs;
+  for (const CalibRecording& r : recs) {
+    bool sensors = r.has_sensor(kHandSensor);
+    for (Finger f : fingers)
+      for (int k = 0; k < kSegmentsPerFinger; ++k)
+        sensors = sensors && r.has_sensor(sensor_id(f, k));
+    if (!sensors) continue;
+    for (const PhaseSpan& c : r.spans("contact")) {
+      if (c.end <= c.begin + 2) continue;
+      const auto start = nearest_flat(r, c.begin, c.end);
+      if (!start) continue;
+      const std::size_t from = *start;
+      const std::vector<Quatd> dH = strapdown(r, kHandSensor, from, c.begin, c.end);
+      const Quatd q_H_imuH = model.hand_q_seg_imu;
+      Vec3d d = Vec3d::Zero();
+      std::array<Vec3d, 2> u{Vec3d::Zero(), Vec3d::Zero()};
+      for (int fi = 0; fi < 2; ++fi) {
+        const FingerModel& fm = model.finger(fingers[fi]);
+        const double sign = fi == 0 ? 1.0 : -1.0;
+        Quatd q_H_seg_flat = Quatd::Identity();
+        std::array<std::vector<Quatd>, kSegmentsPerFinger> dS;
+        std::array<Quatd, kSegmentsPerFinger> q_imuH_imus_flat;
+        for (int k = 0; k < kSegmentsPerFinger; ++k) {
+          q_H_seg_flat = q_H_seg_flat * fm.joints[k].q_neutral;
+          q_imuH_imus_flat[k] = q_H_imuH.conjugate() * q_H_seg_flat * fm.segments[k].q_seg_imu;
+          dS[k] = strapdown(r, sensor_id(fingers[fi], k), from, c.begin, c.end);
+        }
+        for (std::size_t n = 0; n < c.end - c.begin; ++n) {
+          Vec3d p = fm.root_centre_mm;
+          for (int k = 0; k < kSegmentsPerFinger; ++k) {
+            const Quatd q_H_seg = q_H_imuH * dH[n].conjugate() * q_imuH_imus_flat[k] * dS[k][n] *
+                                  fm.segments[k].q_seg_imu.conjugate();
+            if (k < 2)
+              p += q_H_seg * fm.segments[k].next_centre_mm;
+            else
+              u[fi] += sign * (q_H_seg * Vec3d::UnitY());
+          }
+          d += sign * p;
+        }
+      }
+      const double m = static_cast<double>(c.end - c.begin);
+      d /= m;
+      u[0] /= m;
+      u[1] /= m;
+      for (int a = 0; a < 3; ++a) {
+        rows.push_back(Eigen::RowVector2d(u[0][a], u[1][a]) / sigma_mm);
+        rhs.push_back(-d[a] / sigma_mm);
+      }
+    }
+  }
+  if (rows.empty()) return std::nullopt;
+  const int nc = static_cast<int>(rows.size()) / 3;
+  const int n = static_cast<int>(rows.size()) + 2;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, 2);
+  Eigen::VectorXd b(n);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    A.row(static_cast<int>(i)) = rows[i];
+    b[static_cast<int>(i)] = rhs[i];
+  }
+  // Priors: (ℓ - ℓ_prior) / σ_prior.
+  for (int fi = 0; fi < 2; ++fi) {
+    A(n - 2 + fi, fi) = 1.0 / prior_sd_mm[fi];
+    b[n - 2 + fi] = prior_mm[fi] / prior_sd_mm[fi];
+  }
+  const Eigen::Matrix2d N = A.transpose() * A;
+  const Eigen::Vector2d x = N.ldlt().solve(A.transpose() * b);
+  const Eigen::VectorXd e = A * x - b;
+  PinchFit out;
+  out.contacts = nc;
+  // 3 nc contact rows + 2 prior rows, 2 unknowns.
+  out.chi2_per_dof = e.squaredNorm() / static_cast<double>(3 * nc);
+  const Eigen::Matrix2d cov = std::max(1.0, out.chi2_per_dof) * N.inverse();
+  for (int fi = 0; fi < 2; ++fi) {
+    out.tip_mm[fi] = x[fi];
+    out.sd_mm[fi] = std::sqrt(cov(fi, fi));
+  }
+  out.residual_rms_mm = sigma_mm * e.head(3 * nc).norm() / std::sqrt(static_cast<double>(nc));
+  return out;
+}
+
+}  // namespace handkin::calib
