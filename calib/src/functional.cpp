@@ -48,7 +48,7 @@ std::string fmt(double v, int prec = 2) {
 
 /// Per-joint standard deviations of the two data residual kinds.
 struct Sigmas {
-  std::array<double, kNumJoints> hinge{}, lever{};
+  std::array<double, kNumJoints> hinge{}, lever{}, universal{};
 };
 
 /// Builds the joint refinement problem over every parameter.
@@ -59,7 +59,8 @@ struct Refinement {
   const Sigmas& sig;
   std::array<Vec3d, kNumSensors> flat_dir;
   ceres::Problem problem;
-  std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints];
+  std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints],
+      universal_ids[kNumJoints];
   std::vector<double*> blocks;  ///< every parameter block, for the covariance
   std::vector<int> block_sizes;
 
@@ -120,6 +121,14 @@ struct Refinement {
                 p.j_p[i].data(), p.j_c[i].data()));
           problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, p.x[par].data(),
                                    p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data());
+          if (k == 0 && J.universal.size() >= kMinHingeSamples) {
+            add_block(p.a_c[i].data(), 3, new ceres::SphereManifold<3>());
+            for (const OrientationSample& u : J.universal)
+              universal_ids[i].push_back(problem.AddResidualBlock(
+                  UniversalJointCost::Create(u.D_p, u.D_c, sig.universal[i]),
+                  new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
+                  p.j_p[i].data(), p.j_c[i].data(), p.a_c[i].data()));
+          }
         } else if (J.hinge.size() >= kMinHingeSamples) {
           for (const HingeSample& h : J.hinge)
             hinge_ids[i].push_back(problem.AddResidualBlock(
@@ -135,6 +144,16 @@ struct Refinement {
               new ceres::CauchyLoss(o.robust_scale_sigma), p.c_p[i].data(), p.c_c[i].data()));
         (void)par;
         (void)ch;
+        {
+          const double sd_deg =
+              k > 0 ? o.neutral_sigma_deg[2]
+                    : (f == Finger::kThumb ? o.neutral_sigma_deg[0] : o.neutral_sigma_deg[1]);
+          const double a0 = k == 0 ? flat_pose_splay_rad(f, p.side) : 0.0;
+          double* v =
+              k == 0 ? const_cast<double*>(p.hand_y().data()) : p.j_c[joint_index(f, k - 1)].data();
+          problem.AddResidualBlock(NeutralPrior::Create(k == 0, a0, sd_deg * kRadPerDeg), nullptr,
+                                   p.x[par].data(), v, p.j_p[i].data());
+        }
         const double coef = segment_length_coefficient(f, k);
         problem.AddResidualBlock(
             MountingPrior::Create(
@@ -320,6 +339,7 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       if (p.j_p[i].dot(parent_R_imu_seg(p, f, k).col(2)) < 0) p.j_p[i] = -p.j_p[i];
     }
     p.tip_mm[static_cast<int>(f)] = segment_length_coefficient(f, 2) * p.L;
+    p.a_c[joint_index(f, 0)] = p.x[sensor_id(f, 0)];
   }
   return p;
 }
@@ -376,9 +396,27 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       for (int k = 0; k < kSegmentsPerFinger; ++k)
         js[joint_index(f, k)] = collect_joint_samples(recs, f, k, o);
 
+  if (o.refine) {
+    // H's y about x: the lever arm hardly sees the middle MCP centre's position along the MCP
+    // axis, the relative rate sees that axis well; start from the y for which the middle MCP
+    // neutral is the population's splay (NeutralPrior then weighs both in the refinement).
+    const int im = joint_index(Finger::kMiddle, 0);
+    if (p.middle_defines_y && js[im].relative.size() >= kMinHingeSamples) {
+      const Vec3d x0 = p.x[0].normalized();
+      const Vec3d z = (p.j_p[im] - p.j_p[im].dot(x0) * x0).normalized();
+      // z_H = Rx(-α0) applied to the axis direction in H; y = z × x.
+      const double a0 = flat_pose_splay_rad(Finger::kMiddle, p.side);
+      const Vec3d zH = Eigen::AngleAxisd(-a0, x0) * z;
+      const Vec3d y = zH.cross(x0).normalized();
+      Vec3d& c = p.c_p[im];
+      const Vec3d c_perp = c - c.dot(x0) * x0;
+      if (c_perp.norm() > 1.0 && c_perp.dot(y) > 0) c = c.dot(x0) * x0 + c_perp.norm() * y;
+    }
+  }
   Sigmas sig;
   sig.hinge.fill(o.hinge_sigma_rad_s);
   sig.lever.fill(o.lever_sigma_m_s2);
+  sig.universal.fill(0.01);
   std::array<Vec3d, kNumSensors> flat = p.x;
 
   ceres::Solver::Options so;
@@ -434,6 +472,17 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         if (sd > 0) sig.hinge[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
         residual_stats(el, sd, rho);
         if (sd > 0) sig.lever[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
+        if (js[i].universal.size() >= kMinHingeSamples) {
+          const int par_s = i % 3 == 0 ? kHandSensor : i;  // parent sensor of joint i
+          const Mat3d R0 =
+              triad<double>(p.x[par_s], p.j_p[i]) * triad<double>(p.x[i + 1], p.j_c[i]).transpose();
+          const Vec3d a = p.a_c[i].normalized(), j = p.j_p[i].normalized();
+          std::vector<double> eu;
+          for (const OrientationSample& u : js[i].universal)
+            eu.push_back(j.dot(u.D_p.transpose() * (R0 * (u.D_c * a))) - j.dot(R0 * a));
+          residual_stats(eu, sd, rho);
+          if (sd > 0) sig.universal[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
+        }
       }
       if (pass == 1) {
         summary_text = summary.BriefReport();

@@ -107,6 +107,33 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
       }
     }
   }
+  // Two-axis root joints: orientations wherever they move outside the flex phases.
+  if (k == 0) {
+    for (const CalibRecording& r : recs) {
+      if (!r.has_sensor(js.parent) || !r.has_sensor(js.child) || r.spans("flex").empty()) continue;
+      std::vector<char> used(r.size, 0);
+      for (const PhaseSpan& p : r.spans("flex"))
+        for (std::size_t n = p.begin; n < p.end; ++n) used[n] = 1;
+      for (const PhaseSpan& p : r.phases) {
+        if (!is_motion_label(p.label) || p.label == "flex") continue;
+        const auto from = nearest_flat(r, p.begin, p.end);
+        if (!from) continue;
+        const std::vector<Quatd> dp = strapdown(r, js.parent, *from, p.begin, p.end);
+        const std::vector<Quatd> dc = strapdown(r, js.child, *from, p.begin, p.end);
+        const SensorSeries& P = r.sensors[js.parent];
+        const SensorSeries& C = r.sensors[js.child];
+        for (std::size_t n = p.begin; n < p.end; ++n) {
+          if (used[n]) continue;
+          used[n] = 1;
+          const double rate = std::max(P.gyr_rad_s[n].norm(), C.gyr_rad_s[n].norm());
+          if (rate < options.min_motion_rad_s) continue;
+          js.universal.push_back(
+              {dp[n - p.begin].toRotationMatrix(), dc[n - p.begin].toRotationMatrix()});
+        }
+      }
+    }
+    thin(js.universal, options.max_samples_per_joint);
+  }
   thin(js.relative, options.max_samples_per_joint);
   thin(js.hinge, options.max_samples_per_joint);
   thin(js.lever, options.max_samples_per_joint);

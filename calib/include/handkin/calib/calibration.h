@@ -52,6 +52,9 @@ struct FitOptions {
   double axis_offset_sigma_mm = 3.0;
   /// MountingPrior: board height over the joint axis and position along the bone, mm.
   std::array<double, 2> mounting_sigma_mm = {4.0, 10.0};
+  /// NeutralPrior: spread of the flat-pose joint neutral about the population's splay, deg:
+  /// thumb CMC, the other root joints (MCP), the others (PIP, DIP, thumb MCP and IP).
+  std::array<double, 3> neutral_sigma_deg = {10.0, 5.0, 3.0};
   /// Samples where neither IMU of a joint turns faster than this carry no information (rad/s).
   double min_motion_rad_s = 0.3;
   /// At most this many samples per joint and residual kind (evenly spread over the recording).

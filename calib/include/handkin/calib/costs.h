@@ -154,6 +154,37 @@ struct RelativeHingeCost {
   double s_;
 };
 
+/* Two-axis (universal) root joint, MCP / CMC, wherever it moves (abduction included): the
+ * flexion axis is fixed in the parent, the abduction axis a_c in the child, so the angle between
+ * them never changes. With the relative orientation R_imup_imuc(t) = Δ_pᵀ R0 Δ_c of
+ * RelativeHingeCost (strapdown from the flat pose, R0 from x_p, x_c, j_p, j_c):
+ *
+ *   r = ( ĵ_p · (Δ_pᵀ R0 Δ_c â_c) - ĵ_p · (R0 â_c) ) / σ          (dimensionless)
+ *
+ * Where the hand turns a lot (the `free` phase) this fixes R0's rotation about the common up,
+ * i.e. the root joint's axis in the hand IMU, which the flex phase's small hand sway leaves weak.
+ */
+struct UniversalJointCost {
+  UniversalJointCost(const Mat3d& D_p, const Mat3d& D_c, double sigma)
+      : D_p_(D_p), D_c_(D_c), s_(sigma) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* a_c,
+                  T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c), ac(a_c);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, jc).transpose();
+    const Vec3<T> a = ac.normalized(), j = jp.normalized();
+    const Vec3<T> a_now = D_p_.cast<T>().transpose() * (R0 * (D_c_.cast<T>() * a));
+    r[0] = (j.dot(a_now) - j.dot(R0 * a)) / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Mat3d& D_p, const Mat3d& D_c, double sigma) {
+    return new ceres::AutoDiffCostFunction<UniversalJointCost, 1, 3, 3, 3, 3, 3>(
+        new UniversalJointCost(D_p, D_c, sigma));
+  }
+  Mat3d D_p_, D_c_;
+  double s_;
+};
+
 /* One physical axis makes the same angle with the common up in both IMUs:
  *
  *   r = ( x̂_p · ĵ_p - x̂_c · ĵ_c ) / σ
@@ -346,6 +377,42 @@ struct HandDimensionsPrior {
 }  // namespace handkin::calib
 
 namespace handkin::calib {
+
+/* Joint neutral prior. In the flat pose every joint is at its neutral, a rotation about x by the
+ * angle α that takes the child's z onto the joint axis seen from the parent segment:
+ *   j = R_imup_parᵀ ĵ_p,  α = atan2(-j_y, j_z)
+ * with R_imu_par the parent's axes in its IMU: the hand's (hand_axes_in_imu(x_p, v), v the middle
+ * MCP centre) for a root joint, a segment's (segment_axes_in_imu(x_p, v), v the parent joint's
+ * j_c) otherwise. A hand flat on a table holds its fingers straight and splayed by the
+ * population's angle (anthropometry.h flat_pose_splay_rad), within a few degrees:
+ *
+ *   r = wrap(α - α0) / σ          (rad)
+ *
+ * For the middle MCP this is what fixes H's y about x where the lever arm hardly sees the
+ * centre's position along the MCP axis (the hand turns slowly).
+ */
+struct NeutralPrior {
+  NeutralPrior(bool parent_is_hand, double alpha0_rad, double sigma_rad)
+      : hand_(parent_is_hand), a0_(alpha0_rad), s_(sigma_rad) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* v, const T* j_p, T* r) const {
+    using std::atan2;
+    const Eigen::Map<const Vec3<T>> xp(x_p), vv(v), jp(j_p);
+    const Mat3<T> R = hand_ ? hand_axes_in_imu<T>(xp, vv) : segment_axes_in_imu<T>(xp, vv);
+    const Vec3<T> j = R.transpose() * jp;
+    T d = atan2(-j.y(), j.z()) - T(a0_);
+    if (d > T(kPi)) d -= T(2 * kPi);
+    if (d < T(-kPi)) d += T(2 * kPi);
+    r[0] = d / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(bool parent_is_hand, double alpha0_rad, double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<NeutralPrior, 1, 3, 3, 3>(
+        new NeutralPrior(parent_is_hand, alpha0_rad, sigma_rad));
+  }
+  bool hand_;
+  double a0_, s_;
+};
 
 /* Mounting prior: the IMU origin in the segment frame, p_seg_imu = R_seg_imu (0 - c_c) with
  * R_imu_seg from (x_c, j_c), against the glove's nominal placement on the dorsal surface at

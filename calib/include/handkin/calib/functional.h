@@ -31,6 +31,8 @@ struct FunctionalParams {
   std::array<bool, kNumFingers> has_finger{};
   std::array<Vec3d, kNumSensors> x{};
   std::array<Vec3d, kNumJoints> j_p{}, j_c{}, c_p{}, c_c{};
+  /// Root joints: the abduction axis in the child's IMU (UniversalJointCost; starts at x).
+  std::array<Vec3d, kNumJoints> a_c{};
   std::array<double, kNumFingers> tip_mm{};
   double L = 190.0, B = 85.0;
   /// Direction that fixes H's y in the hand IMU when the middle finger is absent (constant).

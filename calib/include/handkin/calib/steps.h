@@ -29,6 +29,11 @@ struct RelativeSample {
   Mat3d D_c;
 };
 
+/// One instant of a root joint for UniversalJointCost: both IMUs' rotations since the flat pose.
+struct OrientationSample {
+  Mat3d D_p, D_c;
+};
+
 /// The samples of one joint (parent IMU → child IMU) over all recordings.
 struct JointSamples {
   SensorId parent = kHandSensor;
@@ -38,6 +43,9 @@ struct JointSamples {
   /// Hinge samples on the relative rate (strapdown from the nearest flat pose), from the `flex`
   /// phases; empty when the recordings label none (then HingeGyroCost on `hinge` is used).
   std::vector<RelativeSample> relative;
+  /// Root joint only: strapdown orientations over the moving instants outside the flex phases
+  /// (where it may abduct), for UniversalJointCost.
+  std::vector<OrientationSample> universal;
   /// Root joint only, when flex phases are labelled: the moving instants outside them (where
   /// the joint may abduct), kept to tell whether it did.
   std::vector<HingeSample> hinge_other;
