@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "handkin/calib/costs.h"
+#include "handkin/calib/pinch.h"
 #include "handkin/io/errors.h"
 #include "handkin/model/anthropometry.h"
 
@@ -47,7 +48,7 @@ std::string fmt(double v, int prec = 2) {
 
 /// Per-joint standard deviations of the two data residual kinds.
 struct Sigmas {
-  std::array<double, kNumJoints> hinge{}, lever{};
+  std::array<double, kNumJoints> hinge{}, lever{}, universal{};
 };
 
 /// Builds the joint refinement problem over every parameter.
@@ -58,7 +59,8 @@ struct Refinement {
   const Sigmas& sig;
   std::array<Vec3d, kNumSensors> flat_dir;
   ceres::Problem problem;
-  std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints];
+  std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints],
+      universal_ids[kNumJoints];
   std::vector<double*> blocks;  ///< every parameter block, for the covariance
   std::vector<int> block_sizes;
 
@@ -111,7 +113,23 @@ struct Refinement {
         add_block(p.c_p[i].data(), 3);
         add_block(p.c_c[i].data(), 3);
         const JointSamples& J = js[i];
-        if (J.hinge.size() >= kMinHingeSamples) {
+        if (J.relative.size() >= kMinHingeSamples) {
+          for (const RelativeSample& h : J.relative)
+            hinge_ids[i].push_back(problem.AddResidualBlock(
+                RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, sig.hinge[i]),
+                new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
+                p.j_p[i].data(), p.j_c[i].data()));
+          problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, p.x[par].data(),
+                                   p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data());
+          if (k == 0 && J.universal.size() >= kMinHingeSamples) {
+            add_block(p.a_c[i].data(), 3, new ceres::SphereManifold<3>());
+            for (const OrientationSample& u : J.universal)
+              universal_ids[i].push_back(problem.AddResidualBlock(
+                  UniversalJointCost::Create(u.D_p, u.D_c, sig.universal[i]),
+                  new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
+                  p.j_p[i].data(), p.j_c[i].data(), p.a_c[i].data()));
+          }
+        } else if (J.hinge.size() >= kMinHingeSamples) {
           for (const HingeSample& h : J.hinge)
             hinge_ids[i].push_back(problem.AddResidualBlock(
                 HingeGyroCost::Create(h.w_p, h.w_c, sig.hinge[i]),
@@ -126,6 +144,16 @@ struct Refinement {
               new ceres::CauchyLoss(o.robust_scale_sigma), p.c_p[i].data(), p.c_c[i].data()));
         (void)par;
         (void)ch;
+        {
+          const double sd_deg =
+              k > 0 ? o.neutral_sigma_deg[2]
+                    : (f == Finger::kThumb ? o.neutral_sigma_deg[0] : o.neutral_sigma_deg[1]);
+          const double a0 = k == 0 ? flat_pose_splay_rad(f, p.side) : 0.0;
+          double* v =
+              k == 0 ? const_cast<double*>(p.hand_y().data()) : p.j_c[joint_index(f, k - 1)].data();
+          problem.AddResidualBlock(NeutralPrior::Create(k == 0, a0, sd_deg * kRadPerDeg), nullptr,
+                                   p.x[par].data(), v, p.j_p[i].data());
+        }
         const double coef = segment_length_coefficient(f, k);
         problem.AddResidualBlock(
             MountingPrior::Create(
@@ -238,7 +266,11 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       const int i = joint_index(f, k);
       const SensorId par = parent_sensor(f, k), ch = sensor_id(f, k);
       js[i] = collect_joint_samples(recs, f, k, o);
-      if (js[i].hinge.size() >= kMinHingeSamples) {
+      if (js[i].relative.size() >= kMinHingeSamples) {
+        const AxisFit af = fit_relative_axes(js[i].relative, p.x[par], p.x[ch]);
+        p.j_p[i] = af.j_p;
+        p.j_c[i] = af.j_c;
+      } else if (js[i].hinge.size() >= kMinHingeSamples) {
         const AxisFit af = fit_hinge_axes(js[i].hinge, p.x[par], p.x[ch], o);
         p.j_p[i] = af.j_p;
         p.j_c[i] = af.j_c;
@@ -295,13 +327,19 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       const int i = joint_index(f, k);
       const Vec3d d = k < 2 ? Vec3d(p.c_p[i + 1] - p.c_c[i]) : Vec3d(-p.c_c[i]);
       const Vec3d y = segment_axes_in_imu<double>(p.x[sensor_id(f, k)], p.j_c[i]).col(1);
-      if (y.dot(d) < 0) p.j_c[i] = -p.j_c[i];
+      if (y.dot(d) < 0) {
+        p.j_c[i] = -p.j_c[i];
+        // A pair from the relative rate is one physical axis: its signs go together.
+        if (js[i].relative.size() >= kMinHingeSamples) p.j_p[i] = -p.j_p[i];
+      }
     }
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const int i = joint_index(f, k);
+      if (js[i].relative.size() >= kMinHingeSamples) continue;
       if (p.j_p[i].dot(parent_R_imu_seg(p, f, k).col(2)) < 0) p.j_p[i] = -p.j_p[i];
     }
     p.tip_mm[static_cast<int>(f)] = segment_length_coefficient(f, 2) * p.L;
+    p.a_c[joint_index(f, 0)] = p.x[sensor_id(f, 0)];
   }
   return p;
 }
@@ -358,9 +396,27 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       for (int k = 0; k < kSegmentsPerFinger; ++k)
         js[joint_index(f, k)] = collect_joint_samples(recs, f, k, o);
 
+  if (o.refine) {
+    // H's y about x: the lever arm hardly sees the middle MCP centre's position along the MCP
+    // axis, the relative rate sees that axis well; start from the y for which the middle MCP
+    // neutral is the population's splay (NeutralPrior then weighs both in the refinement).
+    const int im = joint_index(Finger::kMiddle, 0);
+    if (p.middle_defines_y && js[im].relative.size() >= kMinHingeSamples) {
+      const Vec3d x0 = p.x[0].normalized();
+      const Vec3d z = (p.j_p[im] - p.j_p[im].dot(x0) * x0).normalized();
+      // z_H = Rx(-α0) applied to the axis direction in H; y = z × x.
+      const double a0 = flat_pose_splay_rad(Finger::kMiddle, p.side);
+      const Vec3d zH = Eigen::AngleAxisd(-a0, x0) * z;
+      const Vec3d y = zH.cross(x0).normalized();
+      Vec3d& c = p.c_p[im];
+      const Vec3d c_perp = c - c.dot(x0) * x0;
+      if (c_perp.norm() > 1.0 && c_perp.dot(y) > 0) c = c.dot(x0) * x0 + c_perp.norm() * y;
+    }
+  }
   Sigmas sig;
   sig.hinge.fill(o.hinge_sigma_rad_s);
   sig.lever.fill(o.lever_sigma_m_s2);
+  sig.universal.fill(0.01);
   std::array<Vec3d, kNumSensors> flat = p.x;
 
   ceres::Solver::Options so;
@@ -390,8 +446,24 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       // Measured residual spread per joint.
       for (int i = 0; i < kNumJoints; ++i) {
         std::vector<double> eh, el;
-        for (const HingeSample& h : js[i].hinge)
-          eh.push_back(h.w_p.cross(p.j_p[i]).norm() - h.w_c.cross(p.j_c[i]).norm());
+        if (js[i].relative.size() >= kMinHingeSamples) {
+          // Both components perpendicular to the axis, one sequence after the other.
+          const Mat3d R0 =
+              triad<double>(p.x[parent_sensor(static_cast<Finger>(i / 3), i % 3)], p.j_p[i]) *
+              triad<double>(p.x[i + 1], p.j_c[i]).transpose();
+          const Vec3d jc = p.j_c[i].normalized();
+          const Vec3d e1 = jc.unitOrthogonal(), e2 = jc.cross(e1);
+          std::vector<double> second;
+          for (const RelativeSample& h : js[i].relative) {
+            const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
+            eh.push_back(u.dot(e1));
+            second.push_back(u.dot(e2));
+          }
+          eh.insert(eh.end(), second.begin(), second.end());
+        } else {
+          for (const HingeSample& h : js[i].hinge)
+            eh.push_back(h.w_p.cross(p.j_p[i]).norm() - h.w_c.cross(p.j_c[i]).norm());
+        }
         for (const LeverSample& l : js[i].lever)
           el.push_back((l.a_p + l.G_p * (1e-3 * p.c_p[i])).norm() -
                        (l.a_c + l.G_c * (1e-3 * p.c_c[i])).norm());
@@ -400,6 +472,17 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         if (sd > 0) sig.hinge[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
         residual_stats(el, sd, rho);
         if (sd > 0) sig.lever[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
+        if (js[i].universal.size() >= kMinHingeSamples) {
+          const int par_s = i % 3 == 0 ? kHandSensor : i;  // parent sensor of joint i
+          const Mat3d R0 =
+              triad<double>(p.x[par_s], p.j_p[i]) * triad<double>(p.x[i + 1], p.j_c[i]).transpose();
+          const Vec3d a = p.a_c[i].normalized(), j = p.j_p[i].normalized();
+          std::vector<double> eu;
+          for (const OrientationSample& u : js[i].universal)
+            eu.push_back(j.dot(u.D_p.transpose() * (R0 * (u.D_c * a))) - j.dot(R0 * a));
+          residual_stats(eu, sd, rho);
+          if (sd > 0) sig.universal[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
+        }
       }
       if (pass == 1) {
         summary_text = summary.BriefReport();
@@ -454,6 +537,21 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           }
         }
       }
+    }
+  }
+  // Fingertips of the thumb and the index from the pinches (pinch.h), the rest of the model held.
+  std::optional<PinchFit> pinch;
+  {
+    const HandDimensions dims{p.L, p.B};
+    const std::array<double, 2> prior{segment_length_coefficient(Finger::kThumb, 2) * p.L,
+                                      segment_length_coefficient(Finger::kIndex, 2) * p.L};
+    const std::array<double, 2> prior_sd{segment_length_sd_mm(Finger::kThumb, 2, dims),
+                                         segment_length_sd_mm(Finger::kIndex, 2, dims)};
+    pinch = fit_pinch_tips(recs, model, prior, prior_sd);
+    if (pinch) {
+      p.tip_mm[static_cast<int>(Finger::kThumb)] = pinch->tip_mm[0];
+      p.tip_mm[static_cast<int>(Finger::kIndex)] = pinch->tip_mm[1];
+      model = assemble_model(p);
     }
   }
   for (int i = 0; i < kNumJoints; ++i) {
@@ -567,9 +665,30 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         const double len_prior = segment_length_sd_mm(f, k, d0);
         const Vec3d nc = model.finger(f).segments[k].next_centre_mm;
         const double len_sd = std::abs(nc.normalized().dot(*su.next_centre_mm));
-        if (k == 2)
+        const int pf = f == Finger::kThumb ? 0 : (f == Finger::kIndex ? 1 : -1);
+        if (k == 2 && pinch && pf >= 0) {
+          // The pinch fit's own standard deviation replaces the prior's along the bone.
+          (*su.next_centre_mm)[1] = pinch->sd_mm[pf];
+          const std::string seen = "from " + std::to_string(pinch->contacts) +
+                                   " pinch contacts (tip-to-tip RMS " +
+                                   fmt(pinch->residual_rms_mm) + " mm)";
+          const double ratio = pinch->sd_mm[pf] / len_prior;
+          if (ratio > o.not_excited_ratio)
+            verdict(seg + ".next_centre_mm", Verdict::kNotExcited,
+                    "fingertip length " + seen + ", no better than the regression prior: sd " +
+                        fmt(pinch->sd_mm[pf]) + " mm, prior " + fmt(len_prior) + " mm");
+          else if (ratio > o.weak_ratio)
+            verdict(seg + ".next_centre_mm", Verdict::kWeak,
+                    "fingertip length " + seen + ", little beyond the prior: sd " +
+                        fmt(pinch->sd_mm[pf]) + " mm, prior " + fmt(len_prior) + " mm");
+          else
+            verdict(seg + ".next_centre_mm", Verdict::kIdentified,
+                    "fingertip length " + seen + ": sd " + fmt(pinch->sd_mm[pf]) + " mm");
+        } else if (k == 2)
           verdict(seg + ".next_centre_mm", Verdict::kNotExcited,
-                  "no pinch in the recording: fingertip length from the regression prior");
+                  pf >= 0 ? "no pinch in the recording: fingertip length from the regression prior"
+                          : "fingertip length from the regression prior (a pinch fits only the "
+                            "thumb and the index)");
         else
           prior_verdict(seg + ".next_centre_mm", len_sd, len_prior,
                         "segment length from the regression prior");

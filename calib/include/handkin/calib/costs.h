@@ -103,6 +103,107 @@ struct HingeGyroCost {
   double s_, eps_;
 };
 
+/// Orthonormal frame [x̂, n, x̂ × n] with n = (x̂ × j)/|x̂ × j|: fixed by an up direction x and an
+/// axis j (TRIAD). Two IMUs that see the same x and the same j have R_a_b = T_a T_bᵀ.
+template <typename T>
+Mat3<T> triad(const Vec3<T>& x_in, const Vec3<T>& j) {
+  const Vec3<T> x = x_in.normalized();
+  const Vec3<T> n = x.cross(j).normalized();
+  Mat3<T> M;
+  M.col(0) = x;
+  M.col(1) = n;
+  M.col(2) = x.cross(n);
+  return M;
+}
+
+/* Hinge on the relative angular velocity. In the flat pose both IMUs see the same up (x_p, x_c)
+ * and the joint axis (j_p, j_c) is one physical axis, so their relative orientation there is
+ *   R0 = R_imup_imuc(flat) = T(x_p, j_p) T(x_c, j_c)ᵀ            (triad(), exact for a hinge).
+ * Strapdown of both gyroscopes from that flat pose gives each IMU's rotation since then, Δ_p(t),
+ * Δ_c(t) (R_G_imu(t) = R_G_imu(flat) Δ(t)), hence R_imup_imuc(t) = Δ_pᵀ R0 Δ_c and the joint's
+ * relative angular velocity in the child's axes, which for a hinge lies along j_c:
+ *
+ *   u = ω_c - Δ_cᵀ R0ᵀ v_p,   v_p = Δ_p ω_p (parent rate in its flat-pose axes),
+ *   r = (u × ĵ_c) / σ          (3 residuals, 2 independent; σ in rad/s)
+ *
+ * Unlike HingeGyroCost this does not degenerate when parent and child turn about nearly the same
+ * axis (a finger flexing MCP and PIP together), and it fixes j_p's azimuth about x_p (the joint
+ * neutral) even when the parent hardly turns. j_p's elevation from x_p does not enter
+ * (HingeElevationCost ties it to j_c's).
+ */
+struct RelativeHingeCost {
+  RelativeHingeCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c, double sigma_rad_s)
+      : w_c_(w_c), v_p_(v_p), D_c_(D_c), s_(sigma_rad_s) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, jc).transpose();
+    const Vec3<T> u =
+        w_c_.cast<T>() - D_c_.cast<T>().transpose() * (R0.transpose() * v_p_.cast<T>());
+    const Vec3<T> e = u.cross(jc.normalized());
+    for (int i = 0; i < 3; ++i) r[i] = e[i] / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c,
+                                     double sigma_rad_s) {
+    return new ceres::AutoDiffCostFunction<RelativeHingeCost, 3, 3, 3, 3, 3>(
+        new RelativeHingeCost(w_c, v_p, D_c, sigma_rad_s));
+  }
+  Vec3d w_c_, v_p_;
+  Mat3d D_c_;
+  double s_;
+};
+
+/* Two-axis (universal) root joint, MCP / CMC, wherever it moves (abduction included): the
+ * flexion axis is fixed in the parent, the abduction axis a_c in the child, so the angle between
+ * them never changes. With the relative orientation R_imup_imuc(t) = Δ_pᵀ R0 Δ_c of
+ * RelativeHingeCost (strapdown from the flat pose, R0 from x_p, x_c, j_p, j_c):
+ *
+ *   r = ( ĵ_p · (Δ_pᵀ R0 Δ_c â_c) - ĵ_p · (R0 â_c) ) / σ          (dimensionless)
+ *
+ * Where the hand turns a lot (the `free` phase) this fixes R0's rotation about the common up,
+ * i.e. the root joint's axis in the hand IMU, which the flex phase's small hand sway leaves weak.
+ */
+struct UniversalJointCost {
+  UniversalJointCost(const Mat3d& D_p, const Mat3d& D_c, double sigma)
+      : D_p_(D_p), D_c_(D_c), s_(sigma) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* a_c,
+                  T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c), ac(a_c);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, jc).transpose();
+    const Vec3<T> a = ac.normalized(), j = jp.normalized();
+    const Vec3<T> a_now = D_p_.cast<T>().transpose() * (R0 * (D_c_.cast<T>() * a));
+    r[0] = (j.dot(a_now) - j.dot(R0 * a)) / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Mat3d& D_p, const Mat3d& D_c, double sigma) {
+    return new ceres::AutoDiffCostFunction<UniversalJointCost, 1, 3, 3, 3, 3, 3>(
+        new UniversalJointCost(D_p, D_c, sigma));
+  }
+  Mat3d D_p_, D_c_;
+  double s_;
+};
+
+/* One physical axis makes the same angle with the common up in both IMUs:
+ *
+ *   r = ( x̂_p · ĵ_p - x̂_c · ĵ_c ) / σ
+ */
+struct HingeElevationCost {
+  explicit HingeElevationCost(double sigma) : s_(sigma) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c);
+    r[0] = (xp.normalized().dot(jp.normalized()) - xc.normalized().dot(jc.normalized())) / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double sigma) {
+    return new ceres::AutoDiffCostFunction<HingeElevationCost, 1, 3, 3, 3, 3>(
+        new HingeElevationCost(sigma));
+  }
+  double s_;
+};
+
 /* Rotating lever arm (Seel, Schauer & Raisch 2012, eq. 3; Crabolu et al. 2017): the joint centre
  * is one point of both segments, so its acceleration computed from either IMU must agree. From
  * IMU i with the centre at c_i (in IMU i's axes, relative to its origin) that specific force is
@@ -276,6 +377,42 @@ struct HandDimensionsPrior {
 }  // namespace handkin::calib
 
 namespace handkin::calib {
+
+/* Joint neutral prior. In the flat pose every joint is at its neutral, a rotation about x by the
+ * angle α that takes the child's z onto the joint axis seen from the parent segment:
+ *   j = R_imup_parᵀ ĵ_p,  α = atan2(-j_y, j_z)
+ * with R_imu_par the parent's axes in its IMU: the hand's (hand_axes_in_imu(x_p, v), v the middle
+ * MCP centre) for a root joint, a segment's (segment_axes_in_imu(x_p, v), v the parent joint's
+ * j_c) otherwise. A hand flat on a table holds its fingers straight and splayed by the
+ * population's angle (anthropometry.h flat_pose_splay_rad), within a few degrees:
+ *
+ *   r = wrap(α - α0) / σ          (rad)
+ *
+ * For the middle MCP this is what fixes H's y about x where the lever arm hardly sees the
+ * centre's position along the MCP axis (the hand turns slowly).
+ */
+struct NeutralPrior {
+  NeutralPrior(bool parent_is_hand, double alpha0_rad, double sigma_rad)
+      : hand_(parent_is_hand), a0_(alpha0_rad), s_(sigma_rad) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* v, const T* j_p, T* r) const {
+    using std::atan2;
+    const Eigen::Map<const Vec3<T>> xp(x_p), vv(v), jp(j_p);
+    const Mat3<T> R = hand_ ? hand_axes_in_imu<T>(xp, vv) : segment_axes_in_imu<T>(xp, vv);
+    const Vec3<T> j = R.transpose() * jp;
+    T d = atan2(-j.y(), j.z()) - T(a0_);
+    if (d > T(kPi)) d -= T(2 * kPi);
+    if (d < T(-kPi)) d += T(2 * kPi);
+    r[0] = d / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(bool parent_is_hand, double alpha0_rad, double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<NeutralPrior, 1, 3, 3, 3>(
+        new NeutralPrior(parent_is_hand, alpha0_rad, sigma_rad));
+  }
+  bool hand_;
+  double a0_, s_;
+};
 
 /* Mounting prior: the IMU origin in the segment frame, p_seg_imu = R_seg_imu (0 - c_c) with
  * R_imu_seg from (x_c, j_c), against the glove's nominal placement on the dorsal surface at
