@@ -8,10 +8,10 @@
 // Prints a Markdown table per method (medians and worst cases) and the share of errors within
 // three reported standard deviations, plus the fit time per subject on one core.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -106,7 +106,8 @@ void print(const char* name, const Errors& e) {
   std::printf("| p_seg_imu error (mm) | %.2f | %.2f |\n", median(e.p_imu_mm), worst(e.p_imu_mm));
   std::printf("| q_neutral error (deg) | %.2f | %.2f |\n", median(e.neutral_deg),
               worst(e.neutral_deg));
-  std::printf("| fit time per subject (s) | %.2f | %.2f |\n", median(e.time_s), worst(e.time_s));
+  std::printf("| fit CPU time per subject, one core (s) | %.2f | %.2f |\n", median(e.time_s),
+              worst(e.time_s));
   if (e.total > 0)
     std::printf("\nErrors within 3 reported sd: %d of %d (%.1f %%)\n", e.within, e.total,
                 100.0 * e.within / e.total);
@@ -155,10 +156,11 @@ int main(int argc, char** argv) {
     for (int m = 0; m < (paper_too ? 2 : 1); ++m) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
-      const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
       const HandModel fit = calib::fit(std::vector<calib::CalibRecording>{cr}, fo);
-      const double dt =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      // Processor time of this process (the fit is single-threaded): one core's time, whatever
+      // else loads the machine.
+      const double dt = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       Errors& e = m == 0 ? functional : paper;
       e.time_s.push_back(dt);
       if (g_detail) std::printf(" %s, seed %d:\n", m == 0 ? "functional" : "paper", s);

@@ -46,6 +46,24 @@ std::string fmt(double v, int prec = 2) {
   return os.str();
 }
 
+/// Flat-pose relative orientation R_imup_imuc of joint i (RelativeHingeCost's R0).
+Mat3d flat_R0(const FunctionalParams& p, int i) {
+  const SensorId par = i % 3 == 0 ? kHandSensor : i, ch = i + 1;
+  const Vec3d g0 = coupled_axis<double>(p.x[ch], p.j_c[i], p.pro_per_flex[i], 0.0);
+  return triad<double>(p.x[par], p.j_p[i]) * triad<double>(p.x[ch], g0).transpose();
+}
+
+/// The flexion of joint i since the flat pose at each relative sample: the rotation vector of
+/// M = R0ᵀ Δ_pᵀ R0 Δ_c (the joint's rotation in the child's flat-pose axes) along j_c.
+void set_flexion_angles(std::vector<RelativeSample>& rs, const FunctionalParams& p, int i) {
+  const Mat3d R0 = flat_R0(p, i);
+  const Vec3d j = p.j_c[i].normalized();
+  for (RelativeSample& s : rs) {
+    const Mat3d M = R0.transpose() * s.D_p.transpose() * R0 * s.D_c;
+    s.phi = quat_log<double>(Quatd(M).normalized()).dot(j);
+  }
+}
+
 /// Per-joint standard deviations of the two data residual kinds.
 struct Sigmas {
   std::array<double, kNumJoints> hinge{}, lever{}, universal{};
@@ -113,21 +131,29 @@ struct Refinement {
         add_block(p.c_p[i].data(), 3);
         add_block(p.c_c[i].data(), 3);
         const JointSamples& J = js[i];
+        add_block(&p.pro_per_flex[i], 1);
+        if (J.relative.size() >= kMinHingeSamples && o.coupling_sigma > 0) {
+          problem.AddResidualBlock(CouplingPrior::Create(o.coupling_sigma), nullptr,
+                                   &p.pro_per_flex[i]);
+        } else {
+          problem.SetParameterBlockConstant(&p.pro_per_flex[i]);
+        }
         if (J.relative.size() >= kMinHingeSamples) {
           for (const RelativeSample& h : J.relative)
             hinge_ids[i].push_back(problem.AddResidualBlock(
-                RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, sig.hinge[i]),
+                RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
                 new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
-                p.j_p[i].data(), p.j_c[i].data()));
+                p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i]));
           problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, p.x[par].data(),
-                                   p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data());
+                                   p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(),
+                                   &p.pro_per_flex[i]);
           if (k == 0 && J.universal.size() >= kMinHingeSamples) {
             add_block(p.a_c[i].data(), 3, new ceres::SphereManifold<3>());
             for (const OrientationSample& u : J.universal)
               universal_ids[i].push_back(problem.AddResidualBlock(
                   UniversalJointCost::Create(u.D_p, u.D_c, sig.universal[i]),
                   new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
-                  p.j_p[i].data(), p.j_c[i].data(), p.a_c[i].data()));
+                  p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i], p.a_c[i].data()));
           }
         } else if (J.hinge.size() >= kMinHingeSamples) {
           for (const HingeSample& h : J.hinge)
@@ -152,7 +178,8 @@ struct Refinement {
           double* v =
               k == 0 ? const_cast<double*>(p.hand_y().data()) : p.j_c[joint_index(f, k - 1)].data();
           problem.AddResidualBlock(NeutralPrior::Create(k == 0, a0, sd_deg * kRadPerDeg), nullptr,
-                                   p.x[par].data(), v, p.j_p[i].data());
+                                   p.x[par].data(), v, p.j_p[i].data(), p.x[ch].data(),
+                                   p.j_c[i].data(), &p.pro_per_flex[i]);
         }
         const double coef = segment_length_coefficient(f, k);
         problem.AddResidualBlock(
@@ -222,7 +249,8 @@ HandModel assemble_model(const FunctionalParams& p) {
                                : Vec3d(0.0, p.tip_mm[fi], 0.0);
       // Neutral: the rotation about x that takes the child's z onto the axis seen from the
       // parent segment (both x point up in the flat pose).
-      const Vec3d j_par = parent_R_imu_seg(p, f, k).transpose() * p.j_p[i];
+      const Vec3d j_par =
+          parent_R_imu_seg(p, f, k).transpose() * (flat_R0(p, i) * R_imu_seg.col(2));
       const double alpha = std::atan2(-j_par.y(), j_par.z());
       fm.joints[k].q_neutral = canonical(Quatd(Eigen::AngleAxisd(alpha, Vec3d::UnitX())));
     }
@@ -318,20 +346,31 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
     if (n == 0 && p.has_finger[0]) sum = p.c_p[joint_index(Finger::kThumb, 0)], n = 1;
     p.y_ref = n > 0 ? Vec3d(sum / n) : p.x[0].unitOrthogonal();
   }
-  // 5. Signs: the child's y points distal (from its proximal centre toward its distal centre, or
-  // toward the IMU on a distal segment); the parent's axis agrees with the parent's z (joint axes
-  // of a finger are close to parallel), which makes flexion positive.
+  // 5. Signs. Flexion is positive (SPEC §2) and a flex phase flexes every joint: where the axes
+  // come from the relative rate, the joint's largest excursion from the flat pose (strapdown)
+  // must be positive about j_c, which flips both axes of the pair together (R0 does not change).
+  // Otherwise the child's y points distal (from its proximal centre toward its distal centre, or
+  // toward the IMU on a distal segment) and the parent's axis agrees with the parent's z (joint
+  // axes of a finger are close to parallel).
   for (Finger f : kAllFingers) {
     if (!p.has_finger[static_cast<int>(f)]) continue;
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const int i = joint_index(f, k);
+      if (js[i].relative.size() >= kMinHingeSamples) {
+        std::vector<RelativeSample> rs = js[i].relative;
+        set_flexion_angles(rs, p, i);
+        double peak = 0.0;
+        for (const RelativeSample& r : rs)
+          if (std::abs(r.phi) > std::abs(peak)) peak = r.phi;
+        if (peak < 0) {
+          p.j_c[i] = -p.j_c[i];
+          p.j_p[i] = -p.j_p[i];
+        }
+        continue;
+      }
       const Vec3d d = k < 2 ? Vec3d(p.c_p[i + 1] - p.c_c[i]) : Vec3d(-p.c_c[i]);
       const Vec3d y = segment_axes_in_imu<double>(p.x[sensor_id(f, k)], p.j_c[i]).col(1);
-      if (y.dot(d) < 0) {
-        p.j_c[i] = -p.j_c[i];
-        // A pair from the relative rate is one physical axis: its signs go together.
-        if (js[i].relative.size() >= kMinHingeSamples) p.j_p[i] = -p.j_p[i];
-      }
+      if (y.dot(d) < 0) p.j_c[i] = -p.j_c[i];
     }
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const int i = joint_index(f, k);
@@ -410,7 +449,13 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       const Vec3d y = zH.cross(x0).normalized();
       Vec3d& c = p.c_p[im];
       const Vec3d c_perp = c - c.dot(x0) * x0;
-      if (c_perp.norm() > 1.0 && c_perp.dot(y) > 0) c = c.dot(x0) * x0 + c_perp.norm() * y;
+      if (c_perp.norm() > 5.0 && c_perp.dot(y) > 0) {
+        c = c.dot(x0) * x0 + c_perp.norm() * y;
+      } else {
+        // The lever arm did not see the centre (the hand did not turn): the regression's.
+        const Vec3d c0 = root_centre_mm(Finger::kMiddle, p.side, o.prior_dims);
+        c = c0.x() * x0 + c0.y() * y;
+      }
     }
   }
   Sigmas sig;
@@ -440,6 +485,8 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     // measured from its residuals (robust, inflated for their correlation in time), so that the
     // weights against the priors and the covariance are honest.
     for (int pass = 0; pass < 2; ++pass) {
+      for (int i = 0; i < kNumJoints; ++i)
+        if (!js[i].relative.empty()) set_flexion_angles(js[i].relative, p, i);
       Refinement ref(p, js, o, sig, flat);
       ceres::Solve(so, &ref.problem, &summary);
       std::cerr << "pass " << pass << ": " << summary.BriefReport() << "\n";
@@ -448,13 +495,12 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         std::vector<double> eh, el;
         if (js[i].relative.size() >= kMinHingeSamples) {
           // Both components perpendicular to the axis, one sequence after the other.
-          const Mat3d R0 =
-              triad<double>(p.x[parent_sensor(static_cast<Finger>(i / 3), i % 3)], p.j_p[i]) *
-              triad<double>(p.x[i + 1], p.j_c[i]).transpose();
-          const Vec3d jc = p.j_c[i].normalized();
-          const Vec3d e1 = jc.unitOrthogonal(), e2 = jc.cross(e1);
+          const Mat3d R0 = flat_R0(p, i);
           std::vector<double> second;
           for (const RelativeSample& h : js[i].relative) {
+            const Vec3d g =
+                coupled_axis<double>(p.x[i + 1], p.j_c[i], p.pro_per_flex[i], h.phi).normalized();
+            const Vec3d e1 = g.unitOrthogonal(), e2 = g.cross(e1);
             const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
             eh.push_back(u.dot(e1));
             second.push_back(u.dot(e2));
@@ -473,9 +519,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         residual_stats(el, sd, rho);
         if (sd > 0) sig.lever[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
         if (js[i].universal.size() >= kMinHingeSamples) {
-          const int par_s = i % 3 == 0 ? kHandSensor : i;  // parent sensor of joint i
-          const Mat3d R0 =
-              triad<double>(p.x[par_s], p.j_p[i]) * triad<double>(p.x[i + 1], p.j_c[i]).transpose();
+          const Mat3d R0 = flat_R0(p, i);
           const Vec3d a = p.a_c[i].normalized(), j = p.j_p[i].normalized();
           std::vector<double> eu;
           for (const OrientationSample& u : js[i].universal)

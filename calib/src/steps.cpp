@@ -102,8 +102,9 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
       for (std::size_t n = p.begin; n < p.end; ++n) {
         const double rate = std::max(P.gyr_rad_s[n].norm(), C.gyr_rad_s[n].norm());
         if (rate < options.min_motion_rad_s) continue;
-        js.relative.push_back(
-            {C.gyr_rad_s[n], dp[n - p.begin] * P.gyr_rad_s[n], dc[n - p.begin].toRotationMatrix()});
+        js.relative.push_back({C.gyr_rad_s[n], dp[n - p.begin] * P.gyr_rad_s[n],
+                               dp[n - p.begin].toRotationMatrix(),
+                               dc[n - p.begin].toRotationMatrix(), 0.0});
       }
     }
   }

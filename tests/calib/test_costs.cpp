@@ -101,6 +101,26 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
   check(HandDimensionsPrior::Create(190, 10, 85, 5), {&L, &B}, {nullptr, nullptr});
   check(MountingPrior::Create(8.0, 0.5, 0.245, Vec3d(4, 10, 3)),
         {cc.data(), jc.data(), x.data(), &L}, {nullptr, sphere, sphere, nullptr});
+  // The relative-rate costs (strapdown rotations Δ as matrices) and the neutral prior.
+  double cpl = 0.04;
+  Vec3d xc = (x + 0.2 * rnd(rng)).normalized(), ac = (xc + 0.1 * rnd(rng)).normalized();
+  const Mat3d Dp = Quatd(Eigen::AngleAxisd(0.8, rnd(rng).normalized())).toRotationMatrix();
+  const Mat3d Dc = Quatd(Eigen::AngleAxisd(1.3, rnd(rng).normalized())).toRotationMatrix();
+  check(RelativeHingeCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dc, 0.6, 0.05),
+        {x.data(), xc.data(), jp.data(), jc.data(), &cpl},
+        {sphere, sphere, sphere, sphere, nullptr});
+  check(UniversalJointCost::Create(Dp, Dc, 0.01),
+        {x.data(), xc.data(), jp.data(), jc.data(), &cpl, ac.data()},
+        {sphere, sphere, sphere, sphere, nullptr, sphere});
+  check(HingeElevationCost::Create(1e-3), {x.data(), xc.data(), jp.data(), jc.data(), &cpl},
+        {sphere, sphere, sphere, sphere, nullptr});
+  check(NeutralPrior::Create(true, 0.05, 0.1),
+        {x.data(), cm.data(), jp.data(), xc.data(), jc.data(), &cpl},
+        {sphere, nullptr, sphere, sphere, sphere, nullptr});
+  check(NeutralPrior::Create(false, 0.0, 0.05),
+        {x.data(), jc.data(), jp.data(), xc.data(), jc.data(), &cpl},
+        {sphere, sphere, sphere, sphere, sphere, nullptr});
+  check(CouplingPrior::Create(0.1), {&cpl}, {nullptr});
   double s[6] = {1.1, 0.05, -0.02, 0.95, 0.03, 1.02};
   Vec3d h = rnd(rng, 10.0);
   check(MagEllipsoidCost::Create(rnd(rng, 40.0), 48.0, 0.5), {s, h.data()}, {nullptr, nullptr});
@@ -131,6 +151,49 @@ TEST(Costs, HingeResidualVanishesForAHinge) {
   }
   EXPECT_LT(worst, 1e-9);
   EXPECT_GT(wrong, 1e-2);
+}
+
+TEST(Costs, RelativeHingeResidualVanishesForACoupledHinge) {
+  // A joint R_p_c(φ) = R0 Rot(f, φ) Ry(c φ) in IMU axes (segment = IMU frame here, x up), both
+  // IMUs turning in space: the residual vanishes for the true f, c, R0 and not for c = 0.
+  std::mt19937 rng(9);
+  const Vec3d x_c = Vec3d::UnitX();
+  const Vec3d f = Vec3d(0.06, 0.0, 1.0).normalized();
+  const double c = 0.05;
+  const Vec3d y = segment_axes_in_imu<double>(x_c, f).col(1);
+  const Quatd q0(Eigen::AngleAxisd(0.05, Vec3d::UnitX()));  // neutral: about the common up
+  const Vec3d x_p = q0 * x_c;
+  Vec3d xp = x_p, xc = x_c, jc = f, jp = q0 * coupled_axis<double>(x_c, f, c, 0.0);
+  double cpl = c, zero = 0.0;
+  auto joint = [&](double phi) {
+    return Quatd(Eigen::AngleAxisd(phi, f)) * Quatd(Eigen::AngleAxisd(c * phi, y));
+  };
+  double worst = 0.0, uncoupled = 0.0;
+  for (int i = 0; i < 40; ++i) {
+    const double t = 0.05 * i, h = 1e-6;
+    auto phi = [](double s) { return 1.2 * std::sin(1.3 * s); };
+    auto q_G_p = [&](double s) {  // the parent turns in space
+      return Quatd(Eigen::AngleAxisd(0.7 * s, Vec3d(0.3, 0.5, 0.8).normalized()));
+    };
+    auto q_G_c = [&](double s) { return q_G_p(s) * q0 * joint(phi(s)); };
+    auto rate = [&](auto q_of) {
+      return Vec3d(quat_log<double>(q_of(t - h).conjugate() * q_of(t + h)) / (2 * h));
+    };
+    const Vec3d w_p = rate(q_G_p), w_c = rate(q_G_c);
+    const Mat3d Dp = (q_G_p(0).conjugate() * q_G_p(t)).toRotationMatrix();
+    const Mat3d Dc = (q_G_c(0).conjugate() * q_G_c(t)).toRotationMatrix();
+    std::unique_ptr<ceres::CostFunction> cost(
+        RelativeHingeCost::Create(w_c, Dp * w_p, Dc, phi(t), 1.0));
+    double r[3];
+    const double* ps[5] = {xp.data(), xc.data(), jp.data(), jc.data(), &cpl};
+    cost->Evaluate(ps, r, nullptr);
+    worst = std::max(worst, Vec3d(r[0], r[1], r[2]).norm());
+    const double* qs[5] = {xp.data(), xc.data(), jp.data(), jc.data(), &zero};
+    cost->Evaluate(qs, r, nullptr);
+    uncoupled = std::max(uncoupled, Vec3d(r[0], r[1], r[2]).norm());
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(uncoupled, 1e-3);
 }
 
 TEST(Costs, LeverArmResidualVanishesAtTheJointCentre) {

@@ -55,6 +55,9 @@ struct FitOptions {
   /// NeutralPrior: spread of the flat-pose joint neutral about the population's splay, deg:
   /// thumb CMC, the other root joints (MCP), the others (PIP, DIP, thumb MCP and IP).
   std::array<double, 3> neutral_sigma_deg = {10.0, 5.0, 3.0};
+  /// Prior sd of each joint's pronation per flexion (rad/rad, coupled_axis() in costs.h); 0
+  /// fits fixed hinges.
+  double coupling_sigma = 0.1;
   /// Samples where neither IMU of a joint turns faster than this carry no information (rad/s).
   double min_motion_rad_s = 0.3;
   /// At most this many samples per joint and residual kind (evenly spread over the recording).

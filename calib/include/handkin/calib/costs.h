@@ -116,15 +116,36 @@ Mat3<T> triad(const Vec3<T>& x_in, const Vec3<T>& j) {
   return M;
 }
 
+/* Flexion with coupled pronation (SPEC §2 angles with pro = c · flex): a joint that flexes by φ
+ * about its axis f and pronates by c φ about the child's y, R = Rot(f, φ) Ry(c φ), turns (in the
+ * child's axes) about
+ *   g(φ) = Ry(-c φ) f + c y,     y = z × x, z = f ⊥ x          (g(0) = f + c y)
+ * A fixed hinge fit would take g for the flexion axis and tilt z about x by c; c shows as the
+ * drift of g with φ. Returns g(φ) in the child IMU's axes (f = j_c, x = x_c there).
+ */
+template <typename T>
+Vec3<T> coupled_axis(const Vec3<T>& x_c, const Vec3<T>& j_c, const T& c, double phi) {
+  using std::cos;
+  using std::sin;
+  const Mat3<T> R = segment_axes_in_imu<T>(x_c, j_c);
+  const Vec3<T> y = R.col(1);
+  const Vec3<T> f = j_c.normalized();
+  const T th = -c * T(phi);
+  const Vec3<T> rf = f * cos(th) + y.cross(f) * sin(th) + y * (y.dot(f)) * (T(1) - cos(th));
+  return rf + c * y;
+}
+
 /* Hinge on the relative angular velocity. In the flat pose both IMUs see the same up (x_p, x_c)
  * and the joint axis (j_p, j_c) is one physical axis, so their relative orientation there is
- *   R0 = R_imup_imuc(flat) = T(x_p, j_p) T(x_c, j_c)ᵀ            (triad(), exact for a hinge).
+ *   R0 = R_imup_imuc(flat) = T(x_p, j_p) T(x_c, g(0))ᵀ           (triad(), exact for a hinge).
  * Strapdown of both gyroscopes from that flat pose gives each IMU's rotation since then, Δ_p(t),
  * Δ_c(t) (R_G_imu(t) = R_G_imu(flat) Δ(t)), hence R_imup_imuc(t) = Δ_pᵀ R0 Δ_c and the joint's
  * relative angular velocity in the child's axes, which for a hinge lies along j_c:
  *
  *   u = ω_c - Δ_cᵀ R0ᵀ v_p,   v_p = Δ_p ω_p (parent rate in its flat-pose axes),
- *   r = (u × ĵ_c) / σ          (3 residuals, 2 independent; σ in rad/s)
+ *   r = (u × ĝ(φ)) / σ          (3 residuals, 2 independent; σ in rad/s)
+ * with ĝ(φ) the axis of coupled_axis() at the sample's flexion φ (rad, from the strapdown; c the
+ * joint's pronation per flexion, a parameter) and R0 built with g(0), the axis in the flat pose.
  *
  * Unlike HingeGyroCost this does not degenerate when parent and child turn about nearly the same
  * axis (a finger flexing MCP and PIP together), and it fixes j_p's azimuth about x_p (the joint
@@ -132,25 +153,41 @@ Mat3<T> triad(const Vec3<T>& x_in, const Vec3<T>& j) {
  * (HingeElevationCost ties it to j_c's).
  */
 struct RelativeHingeCost {
-  RelativeHingeCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c, double sigma_rad_s)
-      : w_c_(w_c), v_p_(v_p), D_c_(D_c), s_(sigma_rad_s) {}
+  RelativeHingeCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c, double phi_rad,
+                    double sigma_rad_s)
+      : w_c_(w_c), v_p_(v_p), D_c_(D_c), phi_(phi_rad), s_(sigma_rad_s) {}
   template <typename T>
-  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, T* r) const {
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, T* r) const {
     const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c);
-    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, jc).transpose();
+    const Vec3<T> g0 = coupled_axis<T>(xc, jc, c[0], 0.0);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, g0).transpose();
     const Vec3<T> u =
         w_c_.cast<T>() - D_c_.cast<T>().transpose() * (R0.transpose() * v_p_.cast<T>());
-    const Vec3<T> e = u.cross(jc.normalized());
+    const Vec3<T> e = u.cross(coupled_axis<T>(xc, jc, c[0], phi_).normalized());
     for (int i = 0; i < 3; ++i) r[i] = e[i] / T(s_);
     return true;
   }
   static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c,
-                                     double sigma_rad_s) {
-    return new ceres::AutoDiffCostFunction<RelativeHingeCost, 3, 3, 3, 3, 3>(
-        new RelativeHingeCost(w_c, v_p, D_c, sigma_rad_s));
+                                     double phi_rad, double sigma_rad_s) {
+    return new ceres::AutoDiffCostFunction<RelativeHingeCost, 3, 3, 3, 3, 3, 1>(
+        new RelativeHingeCost(w_c, v_p, D_c, phi_rad, sigma_rad_s));
   }
   Vec3d w_c_, v_p_;
   Mat3d D_c_;
+  double phi_, s_;
+};
+
+/* Prior of a joint's pronation per flexion c (rad/rad; coupled_axis()): r = c / σ. */
+struct CouplingPrior {
+  explicit CouplingPrior(double sigma) : s_(sigma) {}
+  template <typename T>
+  bool operator()(const T* c, T* r) const {
+    r[0] = c[0] / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double sigma) {
+    return new ceres::AutoDiffCostFunction<CouplingPrior, 1, 1>(new CouplingPrior(sigma));
+  }
   double s_;
 };
 
@@ -168,17 +205,18 @@ struct UniversalJointCost {
   UniversalJointCost(const Mat3d& D_p, const Mat3d& D_c, double sigma)
       : D_p_(D_p), D_c_(D_c), s_(sigma) {}
   template <typename T>
-  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* a_c,
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, const T* a_c,
                   T* r) const {
     const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c), ac(a_c);
-    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, jc).transpose();
+    const Vec3<T> g0 = coupled_axis<T>(xc, jc, c[0], 0.0);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, g0).transpose();
     const Vec3<T> a = ac.normalized(), j = jp.normalized();
     const Vec3<T> a_now = D_p_.cast<T>().transpose() * (R0 * (D_c_.cast<T>() * a));
     r[0] = (j.dot(a_now) - j.dot(R0 * a)) / T(s_);
     return true;
   }
   static ceres::CostFunction* Create(const Mat3d& D_p, const Mat3d& D_c, double sigma) {
-    return new ceres::AutoDiffCostFunction<UniversalJointCost, 1, 3, 3, 3, 3, 3>(
+    return new ceres::AutoDiffCostFunction<UniversalJointCost, 1, 3, 3, 3, 3, 1, 3>(
         new UniversalJointCost(D_p, D_c, sigma));
   }
   Mat3d D_p_, D_c_;
@@ -187,18 +225,19 @@ struct UniversalJointCost {
 
 /* One physical axis makes the same angle with the common up in both IMUs:
  *
- *   r = ( x̂_p · ĵ_p - x̂_c · ĵ_c ) / σ
+ *   r = ( x̂_p · ĵ_p - x̂_c · ĝ(0) ) / σ          (g(0) of coupled_axis())
  */
 struct HingeElevationCost {
   explicit HingeElevationCost(double sigma) : s_(sigma) {}
   template <typename T>
-  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, T* r) const {
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, T* r) const {
     const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c);
-    r[0] = (xp.normalized().dot(jp.normalized()) - xc.normalized().dot(jc.normalized())) / T(s_);
+    const Vec3<T> g0 = coupled_axis<T>(xc, jc, c[0], 0.0);
+    r[0] = (xp.normalized().dot(jp.normalized()) - xc.normalized().dot(g0.normalized())) / T(s_);
     return true;
   }
   static ceres::CostFunction* Create(double sigma) {
-    return new ceres::AutoDiffCostFunction<HingeElevationCost, 1, 3, 3, 3, 3>(
+    return new ceres::AutoDiffCostFunction<HingeElevationCost, 1, 3, 3, 3, 3, 1>(
         new HingeElevationCost(sigma));
   }
   double s_;
@@ -380,7 +419,8 @@ namespace handkin::calib {
 
 /* Joint neutral prior. In the flat pose every joint is at its neutral, a rotation about x by the
  * angle α that takes the child's z onto the joint axis seen from the parent segment:
- *   j = R_imup_parᵀ ĵ_p,  α = atan2(-j_y, j_z)
+ *   j = R_imup_parᵀ R0 z_c,  α = atan2(-j_y, j_z)
+ * (R0 the flat-pose relative orientation of RelativeHingeCost, z_c the child's z)
  * with R_imu_par the parent's axes in its IMU: the hand's (hand_axes_in_imu(x_p, v), v the middle
  * MCP centre) for a root joint, a segment's (segment_axes_in_imu(x_p, v), v the parent joint's
  * j_c) otherwise. A hand flat on a table holds its fingers straight and splayed by the
@@ -395,11 +435,15 @@ struct NeutralPrior {
   NeutralPrior(bool parent_is_hand, double alpha0_rad, double sigma_rad)
       : hand_(parent_is_hand), a0_(alpha0_rad), s_(sigma_rad) {}
   template <typename T>
-  bool operator()(const T* x_p, const T* v, const T* j_p, T* r) const {
+  bool operator()(const T* x_p, const T* v, const T* j_p, const T* x_c, const T* j_c, const T* c,
+                  T* r) const {
     using std::atan2;
-    const Eigen::Map<const Vec3<T>> xp(x_p), vv(v), jp(j_p);
+    const Eigen::Map<const Vec3<T>> xp(x_p), vv(v), jp(j_p), xc(x_c), jc(j_c);
     const Mat3<T> R = hand_ ? hand_axes_in_imu<T>(xp, vv) : segment_axes_in_imu<T>(xp, vv);
-    const Vec3<T> j = R.transpose() * jp;
+    const Vec3<T> g0 = coupled_axis<T>(xc, jc, c[0], 0.0);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, g0).transpose();
+    const Vec3<T> z_c = segment_axes_in_imu<T>(xc, jc).col(2);
+    const Vec3<T> j = R.transpose() * (R0 * z_c);
     T d = atan2(-j.y(), j.z()) - T(a0_);
     if (d > T(kPi)) d -= T(2 * kPi);
     if (d < T(-kPi)) d += T(2 * kPi);
@@ -407,7 +451,7 @@ struct NeutralPrior {
     return true;
   }
   static ceres::CostFunction* Create(bool parent_is_hand, double alpha0_rad, double sigma_rad) {
-    return new ceres::AutoDiffCostFunction<NeutralPrior, 1, 3, 3, 3>(
+    return new ceres::AutoDiffCostFunction<NeutralPrior, 1, 3, 3, 3, 3, 3, 1>(
         new NeutralPrior(parent_is_hand, alpha0_rad, sigma_rad));
   }
   bool hand_;

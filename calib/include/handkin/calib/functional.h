@@ -33,6 +33,8 @@ struct FunctionalParams {
   std::array<Vec3d, kNumJoints> j_p{}, j_c{}, c_p{}, c_c{};
   /// Root joints: the abduction axis in the child's IMU (UniversalJointCost; starts at x).
   std::array<Vec3d, kNumJoints> a_c{};
+  /// Pronation per flexion of each joint (rad/rad; coupled_axis() in costs.h), 0 unless fitted.
+  std::array<double, kNumJoints> pro_per_flex{};
   std::array<double, kNumFingers> tip_mm{};
   double L = 190.0, B = 85.0;
   /// Direction that fixes H's y in the hand IMU when the middle finger is absent (constant).

@@ -26,7 +26,8 @@ struct LeverSample {
 /// rate in its flat-pose axes v_p = Δ_p ω_p, and the child's rotation since the flat pose Δ_c.
 struct RelativeSample {
   Vec3d w_c, v_p;
-  Mat3d D_c;
+  Mat3d D_p, D_c;
+  double phi = 0.0;  ///< the joint's flexion since the flat pose (rad), set once axes are known
 };
 
 /// One instant of a root joint for UniversalJointCost: both IMUs' rotations since the flat pose.
