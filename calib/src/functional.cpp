@@ -210,7 +210,11 @@ struct Refinement {
   }
 };
 
-/// Robust standard deviation (1.4826 MAD about 0) and lag-1 autocorrelation of a sequence.
+/// Robust standard deviation (1.4826 MAD about 0) of a residual sequence and its correlation in
+/// time, returned as the ρ of an AR(1) sequence with the same integrated autocorrelation time τ
+/// ((1 + ρ)/(1 - ρ) = τ, the factor by which correlation shrinks the number of independent
+/// samples). τ by batch means: τ = b var(batch means) / var(e) with batches of b = 50 samples
+/// (at most 50), lag-1 correlation where there are fewer than 8 batches.
 void residual_stats(const std::vector<double>& e, double& sd, double& rho) {
   sd = 0.0;
   rho = 0.0;
@@ -219,12 +223,33 @@ void residual_stats(const std::vector<double>& e, double& sd, double& rho) {
   for (std::size_t i = 0; i < e.size(); ++i) a[i] = std::abs(e[i]);
   std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
   sd = 1.4826 * a[a.size() / 2];
-  double num = 0.0, den = 0.0;
-  for (std::size_t i = 0; i < e.size(); ++i) {
-    den += e[i] * e[i];
-    if (i > 0) num += e[i] * e[i - 1];
+  double mean = 0.0;
+  for (double v : e) mean += v;
+  mean /= static_cast<double>(e.size());
+  double var = 0.0;
+  for (double v : e) var += (v - mean) * (v - mean);
+  var /= static_cast<double>(e.size());
+  if (!(var > 0)) return;
+  constexpr std::size_t b = 50;
+  const std::size_t nb = e.size() / b;
+  double tau = 1.0;
+  if (nb >= 8) {
+    double vb = 0.0;
+    for (std::size_t k = 0; k < nb; ++k) {
+      double m = 0.0;
+      for (std::size_t i = k * b; i < (k + 1) * b; ++i) m += e[i];
+      m /= static_cast<double>(b);
+      vb += (m - mean) * (m - mean);
+    }
+    vb /= static_cast<double>(nb);
+    tau = std::clamp(static_cast<double>(b) * vb / var, 1.0, static_cast<double>(b));
+  } else {
+    double num = 0.0;
+    for (std::size_t i = 1; i < e.size(); ++i) num += (e[i] - mean) * (e[i - 1] - mean);
+    const double r1 = std::clamp(num / (var * static_cast<double>(e.size())), 0.0, 0.95);
+    tau = (1 + r1) / (1 - r1);
   }
-  rho = den > 0 ? std::clamp(num / den, 0.0, 0.95) : 0.0;
+  rho = (tau - 1.0) / (tau + 1.0);
 }
 
 }  // namespace
@@ -592,7 +617,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     const std::array<double, 2> prior_sd{segment_length_sd_mm(Finger::kThumb, 2, dims),
                                          segment_length_sd_mm(Finger::kIndex, 2, dims)};
     pinch = fit_pinch_tips(recs, model, prior, prior_sd);
-    if (pinch) {
+    if (pinch && pinch->consistent) {
       p.tip_mm[static_cast<int>(Finger::kThumb)] = pinch->tip_mm[0];
       p.tip_mm[static_cast<int>(Finger::kIndex)] = pinch->tip_mm[1];
       model = assemble_model(p);
@@ -710,7 +735,14 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         const Vec3d nc = model.finger(f).segments[k].next_centre_mm;
         const double len_sd = std::abs(nc.normalized().dot(*su.next_centre_mm));
         const int pf = f == Finger::kThumb ? 0 : (f == Finger::kIndex ? 1 : -1);
-        if (k == 2 && pinch && pf >= 0) {
+        if (k == 2 && pinch && !pinch->consistent && pf >= 0) {
+          verdict(seg + ".next_centre_mm", Verdict::kNotExcited,
+                  "the " + std::to_string(pinch->contacts) +
+                      " pinch contacts disagree with the fitted chain (tip-to-tip RMS " +
+                      fmt(pinch->residual_rms_mm) +
+                      " mm, lengths beyond 3 regression sd): fingertip length from the regression "
+                      "prior");
+        } else if (k == 2 && pinch && pf >= 0) {
           // The pinch fit's own standard deviation replaces the prior's along the bone.
           (*su.next_centre_mm)[1] = pinch->sd_mm[pf];
           const std::string seen = "from " + std::to_string(pinch->contacts) +

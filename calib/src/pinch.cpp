@@ -80,19 +80,36 @@ std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
     A(n - 2 + fi, fi) = 1.0 / prior_sd_mm[fi];
     b[n - 2 + fi] = prior_mm[fi] / prior_sd_mm[fi];
   }
-  const Eigen::Matrix2d N = A.transpose() * A;
-  const Eigen::Vector2d x = N.ldlt().solve(A.transpose() * b);
-  const Eigen::VectorXd e = A * x - b;
+  // Solve; where the contacts disagree more than sigma_mm says (reduced chi-square of the
+  // contact rows above 1), their σ is scaled up by it and the problem solved again.
   PinchFit out;
   out.contacts = nc;
-  // 3 nc contact rows + 2 prior rows, 2 unknowns.
-  out.chi2_per_dof = e.squaredNorm() / static_cast<double>(3 * nc);
-  const Eigen::Matrix2d cov = std::max(1.0, out.chi2_per_dof) * N.inverse();
+  double scale = 1.0;
+  Eigen::Vector2d x = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d N = Eigen::Matrix2d::Identity();
+  for (int pass = 0; pass < 2; ++pass) {
+    Eigen::MatrixXd As = A;
+    Eigen::VectorXd bs = b;
+    As.topRows(3 * nc) /= scale;
+    bs.head(3 * nc) /= scale;
+    N = As.transpose() * As;
+    x = N.ldlt().solve(As.transpose() * bs);
+    const Eigen::VectorXd e = As * x - bs;
+    // 3 nc contact rows + 2 prior rows, 2 unknowns.
+    out.chi2_per_dof = e.squaredNorm() / static_cast<double>(3 * nc);
+    out.residual_rms_mm =
+        sigma_mm * scale * e.head(3 * nc).norm() / std::sqrt(static_cast<double>(nc));
+    if (out.chi2_per_dof <= 1.0) break;
+    scale *= std::sqrt(out.chi2_per_dof);
+  }
+  const Eigen::Matrix2d cov = N.inverse();
   for (int fi = 0; fi < 2; ++fi) {
     out.tip_mm[fi] = x[fi];
     out.sd_mm[fi] = std::sqrt(cov(fi, fi));
+    // A length 3 population sd from the regression is a chain error (centres, axes) showing in
+    // the tip-to-tip vector, not a finger: the pinch is then not used.
+    out.consistent = out.consistent && std::abs(x[fi] - prior_mm[fi]) <= 3.0 * prior_sd_mm[fi];
   }
-  out.residual_rms_mm = sigma_mm * e.head(3 * nc).norm() / std::sqrt(static_cast<double>(nc));
   return out;
 }
 

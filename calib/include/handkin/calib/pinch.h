@@ -14,9 +14,10 @@
 //   R_H_seg(t) = R_H_imuH R_imuH_imus(t) R_imus_seg.
 // Each contact's mean residual (3 coordinates, standard deviation sigma_mm each: the chain's
 // geometry and orientation errors, not the sensor noise, which the mean over ~100 samples removes)
-// and the regression prior of each length give a linear least-squares problem; its covariance is
-// scaled by the reduced chi-square when that exceeds 1 (the contacts disagree more than
-// sigma_mm says).
+// and the regression prior of each length give a linear least-squares problem; when the contacts
+// disagree more than sigma_mm says (reduced chi-square above 1) their σ is scaled by it and the
+// problem solved again. A result more than 3 regression sd from the prior is flagged
+// inconsistent (PinchFit::consistent).
 #pragma once
 
 #include <array>
@@ -34,6 +35,9 @@ struct PinchFit {
   std::array<double, 2> sd_mm{};   ///< their standard deviations (mm)
   double residual_rms_mm = 0.0;    ///< RMS tip-to-tip distance of the contacts after the fit
   double chi2_per_dof = 0.0;       ///< of the contact rows and the priors
+  /// Both lengths within 3 regression sd of the prior: a larger pull is an error of the rest of
+  /// the chain (centres, axes) seen through the tip-to-tip vector, and the caller keeps the prior.
+  bool consistent = true;
 };
 
 /// Fits the thumb and index fingertip lengths from the `contact` phases of the recordings, with
