@@ -1,7 +1,7 @@
 // Accuracy study: simulated `calibration` recordings of several subjects, fitted by the
 // functional and the paper method, compared with truth.yaml (which only this study reads).
 // Usage: calib_study [N_SUBJECTS=5] [--seeds A-B] [--no-noise] [--ideal-joints] [--detail]
-//                    [--functional-only]
+//                    [--functional-only | --paper-only]
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -117,7 +117,7 @@ void print(const char* name, const Errors& e) {
 
 int main(int argc, char** argv) {
   int first = 1, last = 5;
-  bool noise = true, ideal_joints = false, paper_too = true;
+  bool noise = true, ideal_joints = false, paper_too = true, functional_too = true;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
       noise = false;
@@ -127,6 +127,8 @@ int main(int argc, char** argv) {
       g_detail = true;
     } else if (std::strcmp(argv[i], "--functional-only") == 0) {
       paper_too = false;
+    } else if (std::strcmp(argv[i], "--paper-only") == 0) {
+      functional_too = false;
     } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
       if (std::sscanf(argv[++i], "%d-%d", &first, &last) != 2 || first < 0 || last < first) {
         std::fprintf(stderr, "--seeds: found '%s', expected A-B with 0 <= A <= B\n", argv[i]);
@@ -153,7 +155,7 @@ int main(int argc, char** argv) {
     const calib::CalibRecording cr =
         calib::make_recording(rec.meta, rec.samples, "subject " + std::to_string(s));
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
-    for (int m = 0; m < (paper_too ? 2 : 1); ++m) {
+    for (int m = functional_too ? 0 : 1; m < (paper_too ? 2 : 1); ++m) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
       const std::clock_t c0 = std::clock();
@@ -170,7 +172,7 @@ int main(int argc, char** argv) {
   std::printf("\n%d subjects (seeds %d-%d), protocol calibration, %s%s\n", n, first, last,
               noise ? "sensor errors on (SPEC §9)" : "ideal sensors",
               ideal_joints ? ", ideal joints" : "");
-  print("functional", functional);
+  if (functional_too) print("functional", functional);
   if (paper_too) print("paper (eq. 34 + anthropometry)", paper);
   return 0;
 }

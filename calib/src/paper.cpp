@@ -4,6 +4,7 @@
 
 #include "handkin/calib/costs.h"
 #include "handkin/calib/functional.h"
+#include "handkin/calib/steps.h"
 #include "handkin/io/errors.h"
 #include "handkin/model/anthropometry.h"
 
@@ -61,7 +62,31 @@ HandModel fit_paper(const std::vector<CalibRecording>& recs, const FitOptions& o
     const Mat3d R_imu_seg = segment_axes_in_imu<double>(*up, z);
     return canonical(Quatd(Mat3d(R_imu_seg.transpose())).normalized());
   };
+  // The hand: in the flex phase it only sways, so its own gyroscope's principal axis is the sway's
+  // (H's y for a roll), not H's z. H's z is taken as the middle MCP's flexion axis seen from the
+  // hand IMU (steps.h fit_relative_axes: strapdown from the flat pose), made perpendicular to x
+  // and turned by the population's splay (SPEC §2: y toward the middle MCP centre); the sign
+  // follows the middle proximal segment's z (flexion positive). Without a middle finger or flex
+  // phases, the paper's principal axis.
   m.hand_q_seg_imu = axes_of(kHandSensor);
+  if (m.has_finger(Finger::kMiddle)) {
+    const SensorId prox = sensor_id(Finger::kMiddle, 0);
+    const JointSamples js = collect_joint_samples(recs, Finger::kMiddle, 0, o);
+    const auto up_h = flat_up_direction(recs, kHandSensor);
+    const auto up_c = flat_up_direction(recs, prox);
+    if (up_h && up_c && js.relative.size() >= 30) {
+      const AxisFit af = fit_relative_axes(js.relative, *up_h, *up_c);
+      // The child's z from the paper's own rule (integrated rate), and the pair's sign with it.
+      const Vec3d z_c =
+          m.finger(Finger::kMiddle).segments[0].q_seg_imu.conjugate() * Vec3d::UnitZ();
+      const Vec3d j_p = af.j_c.dot(z_c) < 0 ? Vec3d(-af.j_p) : af.j_p;
+      const Vec3d x0 = up_h->normalized();
+      const double a0 = flat_pose_splay_rad(Finger::kMiddle, side);
+      const Vec3d z = Eigen::AngleAxisd(-a0, x0) * Vec3d(j_p - j_p.dot(x0) * x0).normalized();
+      const Mat3d R_imu_H = segment_axes_in_imu<double>(x0, z);
+      m.hand_q_seg_imu = canonical(Quatd(Mat3d(R_imu_H.transpose())).normalized());
+    }
+  }
   for (Finger f : kAllFingers) {
     if (!m.has_finger(f)) continue;
     for (int k = 0; k < kSegmentsPerFinger; ++k)
