@@ -1,17 +1,17 @@
 // Accuracy study: simulated `calibration` recordings of several subjects, fitted by the
 // functional and the paper method, compared with truth.yaml (which only this study reads).
 // Usage: calib_study [N_SUBJECTS=5] [--seeds A-B] [--no-noise] [--ideal-joints] [--detail]
-//                    [--functional-only]
+//                    [--functional-only | --paper-only]
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
 // Prints a Markdown table per method (medians and worst cases) and the share of errors within
 // three reported standard deviations, plus the fit time per subject on one core.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -106,7 +106,8 @@ void print(const char* name, const Errors& e) {
   std::printf("| p_seg_imu error (mm) | %.2f | %.2f |\n", median(e.p_imu_mm), worst(e.p_imu_mm));
   std::printf("| q_neutral error (deg) | %.2f | %.2f |\n", median(e.neutral_deg),
               worst(e.neutral_deg));
-  std::printf("| fit time per subject (s) | %.2f | %.2f |\n", median(e.time_s), worst(e.time_s));
+  std::printf("| fit CPU time per subject, one core (s) | %.2f | %.2f |\n", median(e.time_s),
+              worst(e.time_s));
   if (e.total > 0)
     std::printf("\nErrors within 3 reported sd: %d of %d (%.1f %%)\n", e.within, e.total,
                 100.0 * e.within / e.total);
@@ -116,7 +117,7 @@ void print(const char* name, const Errors& e) {
 
 int main(int argc, char** argv) {
   int first = 1, last = 5;
-  bool noise = true, ideal_joints = false, paper_too = true;
+  bool noise = true, ideal_joints = false, paper_too = true, functional_too = true;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
       noise = false;
@@ -126,6 +127,8 @@ int main(int argc, char** argv) {
       g_detail = true;
     } else if (std::strcmp(argv[i], "--functional-only") == 0) {
       paper_too = false;
+    } else if (std::strcmp(argv[i], "--paper-only") == 0) {
+      functional_too = false;
     } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
       if (std::sscanf(argv[++i], "%d-%d", &first, &last) != 2 || first < 0 || last < first) {
         std::fprintf(stderr, "--seeds: found '%s', expected A-B with 0 <= A <= B\n", argv[i]);
@@ -152,13 +155,14 @@ int main(int argc, char** argv) {
     const calib::CalibRecording cr =
         calib::make_recording(rec.meta, rec.samples, "subject " + std::to_string(s));
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
-    for (int m = 0; m < (paper_too ? 2 : 1); ++m) {
+    for (int m = functional_too ? 0 : 1; m < (paper_too ? 2 : 1); ++m) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
-      const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
       const HandModel fit = calib::fit(std::vector<calib::CalibRecording>{cr}, fo);
-      const double dt =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      // Processor time of this process (the fit is single-threaded): one core's time, whatever
+      // else loads the machine.
+      const double dt = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       Errors& e = m == 0 ? functional : paper;
       e.time_s.push_back(dt);
       if (g_detail) std::printf(" %s, seed %d:\n", m == 0 ? "functional" : "paper", s);
@@ -168,7 +172,7 @@ int main(int argc, char** argv) {
   std::printf("\n%d subjects (seeds %d-%d), protocol calibration, %s%s\n", n, first, last,
               noise ? "sensor errors on (SPEC §9)" : "ideal sensors",
               ideal_joints ? ", ideal joints" : "");
-  print("functional", functional);
+  if (functional_too) print("functional", functional);
   if (paper_too) print("paper (eq. 34 + anthropometry)", paper);
   return 0;
 }
