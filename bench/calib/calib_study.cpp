@@ -1,7 +1,8 @@
 // Accuracy study: simulated `calibration` recordings of several subjects, fitted by the
 // functional and the paper method, compared with truth.yaml (which only this study reads).
 // Usage: calib_study [N_SUBJECTS=5] [--seeds A-B] [--no-noise] [--ideal-joints] [--detail]
-//                    [--functional-only | --paper-only]
+//                    [--functional-only | --paper-only] [--acc-bias-sigma S]
+// --acc-bias-sigma S: FitOptions::acc_bias_sigma_m_s2 (0: accelerometer biases not fitted).
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -33,12 +34,33 @@ double worst(const std::vector<double>& v) {
 
 struct Errors {
   std::vector<double> q_deg, len_pm_mm, len_tip_mm, root_mm, p_imu_mm, neutral_deg, time_s;
+  /// Accelerometer bias error per IMU (m/s², norm) and the true bias's norm (the error of
+  /// leaving it uncorrected).
+  std::vector<double> acc_bias, acc_bias_none;
   int within = 0, total = 0;
 };
 
 bool g_detail = false;
 
 void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
+  for (const auto& [s, in] : truth.intrinsics) {
+    if (!in.acc_bias_m_s2) continue;
+    const auto it = fit.intrinsics.find(s);
+    const Vec3d b = it != fit.intrinsics.end() && it->second.acc_bias_m_s2
+                        ? *it->second.acc_bias_m_s2
+                        : Vec3d::Zero();
+    e.acc_bias.push_back((b - *in.acc_bias_m_s2).norm());
+    e.acc_bias_none.push_back(in.acc_bias_m_s2->norm());
+    if (g_detail) {
+      // In the segment frame (x dorsal, y distal, z flexion axis).
+      const Vec3d d = truth.q_seg_imu(s) * (b - *in.acc_bias_m_s2);
+      const Vec3d t = truth.q_seg_imu(s) * *in.acc_bias_m_s2;
+      std::printf(
+          "  %-16s acc bias error (segment axes) [%6.3f %6.3f %6.3f] m/s2, true [%6.3f "
+          "%6.3f %6.3f]\n",
+          sensor_name(s).c_str(), d[0], d[1], d[2], t[0], t[1], t[2]);
+    }
+  }
   e.q_deg.push_back(angle_between(fit.hand_q_seg_imu, truth.hand_q_seg_imu) * kDegPerRad);
   if (g_detail) {
     const Vec3d d =
@@ -106,6 +128,11 @@ void print(const char* name, const Errors& e) {
   std::printf("| p_seg_imu error (mm) | %.2f | %.2f |\n", median(e.p_imu_mm), worst(e.p_imu_mm));
   std::printf("| q_neutral error (deg) | %.2f | %.2f |\n", median(e.neutral_deg),
               worst(e.neutral_deg));
+  if (!e.acc_bias.empty())
+    std::printf(
+        "| accelerometer bias error per IMU, norm (m/s²; uncorrected: %.3f / %.3f) | %.3f "
+        "| %.3f |\n",
+        median(e.acc_bias_none), worst(e.acc_bias_none), median(e.acc_bias), worst(e.acc_bias));
   std::printf("| fit CPU time per subject, one core (s) | %.2f | %.2f |\n", median(e.time_s),
               worst(e.time_s));
   if (e.total > 0)
@@ -118,6 +145,7 @@ void print(const char* name, const Errors& e) {
 int main(int argc, char** argv) {
   int first = 1, last = 5;
   bool noise = true, ideal_joints = false, paper_too = true, functional_too = true;
+  double acc_bias_sigma = calib::FitOptions{}.acc_bias_sigma_m_s2;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
       noise = false;
@@ -129,6 +157,8 @@ int main(int argc, char** argv) {
       paper_too = false;
     } else if (std::strcmp(argv[i], "--paper-only") == 0) {
       functional_too = false;
+    } else if (std::strcmp(argv[i], "--acc-bias-sigma") == 0 && i + 1 < argc) {
+      acc_bias_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
       if (std::sscanf(argv[++i], "%d-%d", &first, &last) != 2 || first < 0 || last < first) {
         std::fprintf(stderr, "--seeds: found '%s', expected A-B with 0 <= A <= B\n", argv[i]);
@@ -158,6 +188,7 @@ int main(int argc, char** argv) {
     for (int m = functional_too ? 0 : 1; m < (paper_too ? 2 : 1); ++m) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
+      fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
       const std::clock_t c0 = std::clock();
       const HandModel fit = calib::fit(std::vector<calib::CalibRecording>{cr}, fo);
       // Processor time of this process (the fit is single-threaded): one core's time, whatever

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <iostream>
 #include <sstream>
 
 #include "handkin/calib/costs.h"
@@ -64,6 +63,12 @@ void set_flexion_angles(std::vector<RelativeSample>& rs, const FunctionalParams&
   }
 }
 
+/// Whether sensor s takes part in the functional fit (the hand, or a finger with all its IMUs).
+bool in_problem(const FunctionalParams& p, SensorId s) {
+  if (!p.has_imu[s]) return false;
+  return s == kHandSensor || p.has_finger[static_cast<int>(sensor_finger(s))];
+}
+
 /// Per-joint standard deviations of the two data residual kinds.
 struct Sigmas {
   std::array<double, kNumJoints> hinge{}, lever{}, universal{};
@@ -75,17 +80,20 @@ struct Refinement {
   const std::array<JointSamples, kNumJoints>& js;
   const FitOptions& o;
   const Sigmas& sig;
-  std::array<Vec3d, kNumSensors> flat_dir;
+  std::array<Vec3d, kNumSensors> flat_acc;  ///< mean specific force over the flat pose
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints],
       universal_ids[kNumJoints];
+  /// Constant zero offsets where the accelerometer bias does not enter (two: a residual may not
+  /// take one block twice).
+  std::array<Vec3d, 2> zero_bias{Vec3d::Zero(), Vec3d::Zero()};
   std::vector<double*> blocks;  ///< every parameter block, for the covariance
   std::vector<int> block_sizes;
 
   Refinement(FunctionalParams& params, const std::array<JointSamples, kNumJoints>& samples,
              const FitOptions& options, const Sigmas& sigmas,
              const std::array<Vec3d, kNumSensors>& flat)
-      : p(params), js(samples), o(options), sig(sigmas), flat_dir(flat) {
+      : p(params), js(samples), o(options), sig(sigmas), flat_acc(flat) {
     build();
   }
 
@@ -98,6 +106,10 @@ struct Refinement {
 
   void build() {
     const HandDimensions& d0 = o.prior_dims;
+    for (Vec3d& z : zero_bias) {
+      problem.AddParameterBlock(z.data(), 3);
+      problem.SetParameterBlockConstant(z.data());
+    }
     add_block(&p.L, 1);
     add_block(&p.B, 1);
     problem.AddResidualBlock(
@@ -105,12 +117,20 @@ struct Refinement {
                                     d0.hand_breadth_mm, o.prior_spread.hand_breadth_sd_mm),
         nullptr, &p.L, &p.B);
     for (SensorId s = 0; s < kNumSensors; ++s) {
-      if (!p.has_imu[s]) continue;
-      if (s != kHandSensor && !p.has_finger[static_cast<int>(sensor_finger(s))]) continue;
+      if (!in_problem(p, s)) continue;
       add_block(p.x[s].data(), 3, new ceres::SphereManifold<3>());
-      // The flat direction was measured once; its residual holds x near it.
-      problem.AddResidualBlock(FlatUpCost::Create(flat_dir[s], o.flat_sigma_rad), nullptr,
-                               p.x[s].data());
+      add_block(p.acc_bias[s].data(), 3);
+      // The flat direction was measured once; its residual holds x near it (less the bias in
+      // the full model).
+      problem.AddResidualBlock(FlatUpCost::Create(flat_acc[s], o.flat_sigma_rad), nullptr,
+                               p.x[s].data(),
+                               o.acc_bias_full_model ? p.acc_bias[s].data() : zero_bias[0].data());
+      // In the nuisance mode no residual sees the hand's offset: held at 0.
+      if (o.acc_bias_sigma_m_s2 > 0 && (o.acc_bias_full_model || s != kHandSensor))
+        problem.AddResidualBlock(AccBiasPrior::Create(o.acc_bias_sigma_m_s2), nullptr,
+                                 p.acc_bias[s].data());
+      else
+        problem.SetParameterBlockConstant(p.acc_bias[s].data());
     }
     if (!p.middle_defines_y) {
       add_block(p.y_ref.data(), 3);
@@ -164,10 +184,15 @@ struct Refinement {
           problem.SetParameterBlockConstant(p.j_p[i].data());
           problem.SetParameterBlockConstant(p.j_c[i].data());
         }
+        // Nuisance mode: the root joints' lever arms go without the offsets (their hand side
+        // turns too slowly to tell an offset from the root centre).
+        const bool root_no_bias = k == 0 && !o.acc_bias_full_model;
         for (const LeverSample& l : J.lever)
           lever_ids[i].push_back(problem.AddResidualBlock(
               LeverArmCost::Create(l.a_p, l.G_p, l.a_c, l.G_c, sig.lever[i]),
-              new ceres::CauchyLoss(o.robust_scale_sigma), p.c_p[i].data(), p.c_c[i].data()));
+              new ceres::CauchyLoss(o.robust_scale_sigma), p.c_p[i].data(), p.c_c[i].data(),
+              root_no_bias ? zero_bias[0].data() : p.acc_bias[par].data(),
+              root_no_bias ? zero_bias[1].data() : p.acc_bias[ch].data()));
         (void)par;
         (void)ch;
         {
@@ -416,7 +441,8 @@ struct Derived {
 
 /// The model quantities that get a standard deviation, as one vector: hand rotation (3), then
 /// per finger: root centre (3) and per segment q_seg_imu (3), p_seg_imu (3), next_centre (3),
-/// q_neutral (3). Rotations are right-perturbation rotation vectors relative to `ref`, degrees.
+/// q_neutral (3), then the accelerometer bias of every IMU in the fit (3, m/s²). Rotations are
+/// right-perturbation rotation vectors relative to `ref`, degrees.
 std::vector<double> derived_vector(const FunctionalParams& p, const HandModel& ref) {
   const HandModel m = assemble_model(p);
   std::vector<double> v;
@@ -440,6 +466,8 @@ std::vector<double> derived_vector(const FunctionalParams& p, const HandModel& r
       push_rot(ref.finger(f).joints[k].q_neutral, m.finger(f).joints[k].q_neutral);
     }
   }
+  for (SensorId s = 0; s < kNumSensors; ++s)
+    if (in_problem(p, s)) push_vec(p.acc_bias[s]);
   return v;
 }
 
@@ -487,17 +515,13 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
   sig.hinge.fill(o.hinge_sigma_rad_s);
   sig.lever.fill(o.lever_sigma_m_s2);
   sig.universal.fill(0.01);
-  std::array<Vec3d, kNumSensors> flat = p.x;
+  std::array<Vec3d, kNumSensors> flat{};
+  for (SensorId s = 0; s < kNumSensors; ++s)
+    if (in_problem(p, s)) flat[s] = flat_mean_acc(recs, s).value_or(p.x[s] * o.data.gravity_m_s2);
 
-  ceres::Solver::Options so;
-  // Every residual touches at most five small blocks: the normal equations are sparse.
+  ceres::Solver::Options so = solver_options(o);
+  // Every residual touches at most six small blocks: the normal equations are sparse.
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = o.max_iterations;
-  so.num_threads = 1;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
 
   HandModel model = assemble_model(p);
   std::string summary_text = "identification steps only (refinement off)";
@@ -514,7 +538,6 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         if (!js[i].relative.empty()) set_flexion_angles(js[i].relative, p, i);
       Refinement ref(p, js, o, sig, flat);
       ceres::Solve(so, &ref.problem, &summary);
-      std::cerr << "pass " << pass << ": " << summary.BriefReport() << "\n";
       // Measured residual spread per joint.
       for (int i = 0; i < kNumJoints; ++i) {
         std::vector<double> eh, el;
@@ -535,9 +558,14 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           for (const HingeSample& h : js[i].hinge)
             eh.push_back(h.w_p.cross(p.j_p[i]).norm() - h.w_c.cross(p.j_c[i]).norm());
         }
-        for (const LeverSample& l : js[i].lever)
-          el.push_back((l.a_p + l.G_p * (1e-3 * p.c_p[i])).norm() -
-                       (l.a_c + l.G_c * (1e-3 * p.c_c[i])).norm());
+        {
+          const bool none = i % 3 == 0 && !o.acc_bias_full_model;
+          const Vec3d bp = none ? Vec3d::Zero() : p.acc_bias[js[i].parent];
+          const Vec3d bc = none ? Vec3d::Zero() : p.acc_bias[js[i].child];
+          for (const LeverSample& l : js[i].lever)
+            el.push_back((l.a_p - bp + l.G_p * (1e-3 * p.c_p[i])).norm() -
+                         (l.a_c - bc + l.G_c * (1e-3 * p.c_c[i])).norm());
+        }
         double sd, rho;
         residual_stats(eh, sd, rho);
         if (sd > 0) sig.hinge[i] = std::max(1e-6, sd * std::sqrt((1 + rho) / (1 - rho)));
@@ -812,6 +840,50 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       }
     }
     if (have_cov) unc.fingers[fi] = fu;
+  }
+  // Accelerometer biases: written where fitted as such (acc_bias_full_model), with the sd in the
+  // verdict (the uncertainty block of SPEC §4 has the model's shape, without intrinsics).
+  if (o.refine && o.acc_bias_sigma_m_s2 > 0) {
+    for (SensorId s = 0; s < kNumSensors; ++s) {
+      if (!in_problem(p, s)) continue;
+      const std::string path = "intrinsics." + sensor_name(s) + ".acc_bias_m_s2";
+      const Vec3d sd = have_cov ? triple(derived_sd, at) : Vec3d::Zero();
+      const std::string sds = "sd [" + fmt(sd[0], 3) + ", " + fmt(sd[1], 3) + ", " + fmt(sd[2], 3) +
+                              "] m/s², prior " + fmt(o.acc_bias_sigma_m_s2, 3) + " m/s²";
+      if (!o.acc_bias_full_model) {
+        verdict(path, Verdict::kNotExcited,
+                s == kHandSensor
+                    ? "not fitted: only the root joints' lever arms see the hand IMU's bias, and "
+                      "the hand turns too slowly there to tell it from the root centres"
+                    : "not written: fitted only as an offset of the finger joints' lever arms (" +
+                          (have_cov ? sds : std::string("no sd")) +
+                          "), which their norms cannot tell from the accelerometer's scale and "
+                          "misalignment errors (FitOptions::acc_bias_full_model fits the bias "
+                          "itself)");
+        continue;
+      }
+      model.intrinsics[s].acc_bias_m_s2 = p.acc_bias[s];
+      if (!have_cov) {
+        verdict(path, Verdict::kWeak, "no sd: the covariance is rank-deficient");
+        continue;
+      }
+      const double ratio = sd.maxCoeff() / o.acc_bias_sigma_m_s2;
+      bool lever = false;
+      for (int i = 0; i < kNumJoints; ++i)
+        if (p.has_finger[i / 3] && (js[i].parent == s || js[i].child == s) &&
+            js[i].lever.size() >= kMinLeverSamples)
+          lever = true;
+      if (ratio > o.not_excited_ratio)
+        verdict(path, Verdict::kNotExcited,
+                std::string(lever ? "the IMU did not turn enough against gravity and its "
+                                    "neighbours"
+                                  : "no lever-arm samples of the IMU") +
+                    ": bias from the prior (0): " + sds);
+      else if (ratio > o.weak_ratio)
+        verdict(path, Verdict::kWeak, "little beyond the prior in some axis: " + sds);
+      else
+        verdict(path, Verdict::kIdentified, sds);
+    }
   }
   if (have_cov) model.uncertainty = unc;
   model.fit = report;

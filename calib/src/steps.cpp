@@ -23,6 +23,8 @@ void thin(std::vector<S>& v, int max_count) {
   v.swap(out);
 }
 
+}  // namespace
+
 ceres::Solver::Options solver_options(const FitOptions& o) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
@@ -35,7 +37,20 @@ ceres::Solver::Options solver_options(const FitOptions& o) {
   return so;
 }
 
-}  // namespace
+std::optional<Vec3d> flat_mean_acc(const std::vector<CalibRecording>& recs, SensorId s) {
+  Vec3d sum = Vec3d::Zero();
+  std::size_t count = 0;
+  for (const CalibRecording& r : recs) {
+    if (!r.has_sensor(s)) continue;
+    for (const PhaseSpan& p : r.spans("flat"))
+      for (std::size_t n = p.begin; n < p.end; ++n) {
+        sum += r.sensors[s].acc_m_s2[n];
+        ++count;
+      }
+  }
+  if (count == 0 || sum.norm() < 1e-9) return std::nullopt;
+  return Vec3d(sum / static_cast<double>(count));
+}
 
 std::optional<Vec3d> flat_up_direction(const std::vector<CalibRecording>& recs, SensorId s) {
   Vec3d sum = Vec3d::Zero();
@@ -320,17 +335,22 @@ AxisFit fit_hinge_axes(const std::vector<HingeSample>& samples, const Vec3d& x_p
 
 CentreFit fit_joint_centre(const std::vector<LeverSample>& samples, const Vec3d& j_c,
                            const Vec3d& x_c, const Vec3d& c_p0, const Vec3d& c_c0,
-                           double axis_sigma_mm, const FitOptions& options) {
+                           double axis_sigma_mm, const FitOptions& options, const Vec3d& b_p0,
+                           const Vec3d& b_c0) {
   CentreFit out;
   out.c_p = c_p0;
   out.c_c = c_c0;
   if (samples.empty()) return out;
   Vec3d jc = j_c, xc = x_c;
+  Vec3d b_p = b_p0, b_c = b_c0;
   ceres::Problem problem;
   for (const LeverSample& s : samples)
     problem.AddResidualBlock(
         LeverArmCost::Create(s.a_p, s.G_p, s.a_c, s.G_c, options.lever_sigma_m_s2),
-        new ceres::CauchyLoss(options.robust_scale_sigma), out.c_p.data(), out.c_c.data());
+        new ceres::CauchyLoss(options.robust_scale_sigma), out.c_p.data(), out.c_c.data(),
+        b_p.data(), b_c.data());
+  problem.SetParameterBlockConstant(b_p.data());
+  problem.SetParameterBlockConstant(b_c.data());
   problem.AddResidualBlock(AxisOffsetPrior::Create(axis_sigma_mm), nullptr, out.c_c.data(),
                            jc.data(), xc.data());
   problem.SetParameterBlockConstant(jc.data());
@@ -339,8 +359,8 @@ CentreFit fit_joint_centre(const std::vector<LeverSample>& samples, const Vec3d&
   ceres::Solve(solver_options(options), &problem, &summary);
   double ss = 0.0;
   for (const LeverSample& s : samples) {
-    const double e =
-        (s.a_p + s.G_p * (1e-3 * out.c_p)).norm() - (s.a_c + s.G_c * (1e-3 * out.c_c)).norm();
+    const double e = (s.a_p - b_p + s.G_p * (1e-3 * out.c_p)).norm() -
+                     (s.a_c - b_c + s.G_c * (1e-3 * out.c_c)).norm();
     ss += e * e;
   }
   out.rms_m_s2 = std::sqrt(ss / samples.size());

@@ -23,6 +23,9 @@ struct SyntheticOptions {
   bool abduction = true;         ///< the free phase abducts the root joints
   unsigned still_fingers = 0;    ///< bit f: that finger never moves
   double mount_offset_mm = 2.0;  ///< spread of the IMU positions about nominal
+  /// Accelerometer bias of every IMU, sd per axis (m/s², IMU axes): drawn into the truth's
+  /// intrinsics.<sensor>.acc_bias_m_s2 and added to the specific force (0: none).
+  double acc_bias_sd_m_s2 = 0.0;
 };
 
 inline Quatd random_rotation(std::mt19937& rng) {
@@ -58,6 +61,15 @@ inline HandModel synthetic_truth(const SyntheticOptions& o) {
       fm.joints[k].q_neutral =
           canonical(Quatd(Eigen::AngleAxisd(extra, Vec3d::UnitX())) * fm.joints[k].q_neutral);
     }
+  }
+  if (o.acc_bias_sd_m_s2 > 0) {
+    std::mt19937 brng(static_cast<std::mt19937::result_type>(o.seed + 200));
+    m.intrinsics[kHandSensor].acc_bias_m_s2 = o.acc_bias_sd_m_s2 * Vec3d(n(brng), n(brng), n(brng));
+    for (Finger f : kAllFingers)
+      if (m.has_finger(f))
+        for (int k = 0; k < kSegmentsPerFinger; ++k)
+          m.intrinsics[sensor_id(f, k)].acc_bias_m_s2 =
+              o.acc_bias_sd_m_s2 * Vec3d(n(brng), n(brng), n(brng));
   }
   return m;
 }
@@ -162,6 +174,10 @@ inline CalibRecording synthetic_recording(const HandModel& truth, const Syntheti
       if (present[s]) w[s] = quat_log<double>(q0[s].conjugate() * q1[s]) / (2 * h);
   };
   const Vec3d g_G(0, 0, -9.81);
+  std::array<Vec3d, kNumSensors> bias;
+  bias.fill(Vec3d::Zero());
+  for (const auto& [s, in] : truth.intrinsics)
+    if (in.acc_bias_m_s2) bias[s] = *in.acc_bias_m_s2;
   for (std::size_t n = 0; n < rec.size; ++n) {
     const double t = n * o.dt_s;
     std::array<Vec3d, kNumSensors> w, wp, wm, pp, pm, p0;
@@ -179,7 +195,7 @@ inline CalibRecording synthetic_recording(const HandModel& truth, const Syntheti
       rec.sensors[s].gyr_rad_s[n] = w[s];
       rec.sensors[s].dgyr_rad_s2[n] = (wp[s] - wm[s]) / (2 * hd);
       const Vec3d acc_G = (pp[s] - 2 * p0[s] + pm[s]) / (ha * ha);
-      rec.sensors[s].acc_m_s2[n] = q[s].conjugate() * (acc_G - g_G);
+      rec.sensors[s].acc_m_s2[n] = q[s].conjugate() * (acc_G - g_G) + bias[s];
     }
   }
   auto idx = [&](double t) { return static_cast<std::size_t>(t / o.dt_s); };

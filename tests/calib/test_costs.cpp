@@ -83,13 +83,16 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
   Vec3d cp = rnd(rng, 20.0), cc = rnd(rng, 20.0), cm = rnd(rng, 40.0);
   double L = 185.0, B = 83.0, tip = 19.0;
 
-  check(FlatUpCost::Create(rnd(rng).normalized(), 0.01), {x.data()}, {sphere});
+  Vec3d bp = rnd(rng, 0.1), bc = rnd(rng, 0.1);
+  check(FlatUpCost::Create(9.81 * rnd(rng).normalized(), 0.01), {x.data(), bp.data()},
+        {sphere, nullptr});
+  check(AccBiasPrior::Create(0.1), {bp.data()}, {nullptr});
   check(HingeGyroCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), 0.05), {jp.data(), jc.data()},
         {sphere, sphere});
   const Mat3d Gp = LeverArmCost::lever_matrix(rnd(rng, 3.0), rnd(rng, 20.0));
   const Mat3d Gc = LeverArmCost::lever_matrix(rnd(rng, 3.0), rnd(rng, 20.0));
-  check(LeverArmCost::Create(rnd(rng, 9.0), Gp, rnd(rng, 9.0), Gc, 0.2), {cp.data(), cc.data()},
-        {nullptr, nullptr});
+  check(LeverArmCost::Create(rnd(rng, 9.0), Gp, rnd(rng, 9.0), Gc, 0.2),
+        {cp.data(), cc.data(), bp.data(), bc.data()}, {nullptr, nullptr, nullptr, nullptr});
   check(AxisOffsetPrior::Create(3.0), {cc.data(), jc.data(), x.data()}, {nullptr, sphere, sphere});
   check(SegmentLengthPrior::Create(0.245, 2.3), {cp.data(), cc.data(), &L},
         {nullptr, nullptr, nullptr});
@@ -213,15 +216,25 @@ TEST(Costs, LeverArmResidualVanishesAtTheJointCentre) {
     const Vec3d a_p = q_G_p.conjugate() * acc_centre_G - Gp * r_p;
     const Vec3d a_c = q_G_c.conjugate() * acc_centre_G - Gc * r_c;
     Vec3d cp = 1e3 * r_p, cc = 1e3 * r_c;
+    // Biased accelerometers: the residual vanishes with the true biases and not without them.
+    const Vec3d b_p = rnd(rng, 0.1), b_c = rnd(rng, 0.1);
+    const Vec3d a_p_raw = a_p + b_p, a_c_raw = a_c + b_c;
+    Vec3d bp = b_p, bc = b_c, zero = Vec3d::Zero();
     double r = 1.0;
-    const double* ps[2] = {cp.data(), cc.data()};
+    const double* ps[4] = {cp.data(), cc.data(), zero.data(), zero.data()};
     std::unique_ptr<ceres::CostFunction> c(LeverArmCost::Create(a_p, Gp, a_c, Gc, 1.0));
     c->Evaluate(ps, &r, nullptr);
     EXPECT_LT(std::abs(r), 1e-12);
     Vec3d off = cc + Vec3d(5, 0, 0);
-    const double* qs[2] = {cp.data(), off.data()};
+    const double* qs[4] = {cp.data(), off.data(), zero.data(), zero.data()};
     c->Evaluate(qs, &r, nullptr);
     EXPECT_GT(std::abs(r), 1e-6);
+    std::unique_ptr<ceres::CostFunction> cb(LeverArmCost::Create(a_p_raw, Gp, a_c_raw, Gc, 1.0));
+    const double* bs[4] = {cp.data(), cc.data(), bp.data(), bc.data()};
+    cb->Evaluate(bs, &r, nullptr);
+    EXPECT_LT(std::abs(r), 1e-12);
+    cb->Evaluate(ps, &r, nullptr);
+    EXPECT_GT(std::abs(r), 1e-4);
   }
 }
 

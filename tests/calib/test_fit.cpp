@@ -3,6 +3,9 @@
 // excited" verdicts instead of a silently poor fit.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
+
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/functional.h"
 #include "handkin/calib/steps.h"
@@ -117,6 +120,69 @@ TEST_P(ExactRecovery, RefinedFitRecoversTheTruth) {
 INSTANTIATE_TEST_SUITE_P(Subjects, ExactRecovery,
                          ::testing::Values(std::make_tuple(Side::kLeft, 7u),
                                            std::make_tuple(Side::kRight, 11u)));
+
+/// Worst p_seg_imu error over the finger segments (mm).
+double worst_p_seg_imu_mm(const HandModel& m, const HandModel& truth) {
+  double w = 0.0;
+  for (Finger f : kAllFingers)
+    if (truth.has_finger(f))
+      for (int k = 0; k < kSegmentsPerFinger; ++k)
+        w = std::max(
+            w, (m.finger(f).segments[k].p_seg_imu_mm - truth.finger(f).segments[k].p_seg_imu_mm)
+                   .norm());
+  return w;
+}
+
+TEST(AccelerometerBias, RecoveredOnExactData) {
+  // Every IMU's accelerometer carries a bias of 0.1 m/s² sd per axis (the population's). With
+  // the bias in the flat pose and in every lever arm (acc_bias_full_model) the lever arm over the
+  // turning hand separates tilt and bias: biases, rotations and positions come out exact.
+  SyntheticOptions o;
+  o.fingers = 0b00110;  // index, middle
+  o.acc_bias_sd_m_s2 = 0.1;
+  const HandModel truth = testing::synthetic_truth(o);
+  const CalibRecording rec = testing::synthetic_recording(truth, o);
+  FitOptions fo;
+  fo.acc_bias_full_model = true;
+  const HandModel m = fit({rec}, fo);
+  double worst_bias = 0.0, worst_rot = 0.0, largest = 0.0;
+  for (const auto& [s, in] : truth.intrinsics) {
+    ASSERT_TRUE(in.acc_bias_m_s2.has_value());
+    ASSERT_TRUE(m.intrinsics.count(s) && m.intrinsics.at(s).acc_bias_m_s2) << sensor_name(s);
+    worst_bias =
+        std::max(worst_bias, (*m.intrinsics.at(s).acc_bias_m_s2 - *in.acc_bias_m_s2).norm());
+    largest = std::max(largest, in.acc_bias_m_s2->norm());
+    if (s == kHandSensor) continue;
+    worst_rot = std::max(worst_rot, angle_deg(m.q_seg_imu(s), truth.q_seg_imu(s)));
+    const ParameterVerdict* v = find_verdict(m, "intrinsics." + sensor_name(s) + ".acc_bias_m_s2");
+    ASSERT_NE(v, nullptr) << sensor_name(s);
+    EXPECT_EQ(v->verdict, Verdict::kIdentified) << sensor_name(s) << ": " << v->reason;
+  }
+  EXPECT_GT(largest, 0.1);  // the test can fail: the biases are not small
+  EXPECT_LT(worst_bias, 5e-3);
+  EXPECT_LT(worst_rot, 0.05);
+  const double p_err = worst_p_seg_imu_mm(m, truth);
+  // The same data without the bias in the model: the lever arms read it as geometry.
+  FitOptions none = fo;
+  none.acc_bias_sigma_m_s2 = 0.0;
+  none.uncertainty = false;
+  const HandModel m0 = fit({rec}, none);
+  const double p_err0 = worst_p_seg_imu_mm(m0, truth);
+  EXPECT_GT(p_err0, 3.0 * p_err);
+  // The default (nuisance offset in the finger joints' lever arms) writes no bias and says why.
+  FitOptions nuisance;
+  nuisance.uncertainty = false;
+  const HandModel mn = fit({rec}, nuisance);
+  const SensorId ip = sensor_id(Finger::kIndex, 0);
+  EXPECT_FALSE(mn.intrinsics.count(ip) && mn.intrinsics.at(ip).acc_bias_m_s2);
+  const ParameterVerdict* v = find_verdict(mn, "intrinsics.index_proximal.acc_bias_m_s2");
+  ASSERT_NE(v, nullptr);
+  EXPECT_NE(v->reason.find("not written"), std::string::npos) << v->reason;
+  std::printf(
+      "acc bias: worst error %.4f m/s2 (biases up to %.3f), rotations %.4f deg; worst "
+      "p_seg_imu %.3f mm (%.3f mm without the bias, %.3f mm as a nuisance offset)\n",
+      worst_bias, largest, worst_rot, p_err, p_err0, worst_p_seg_imu_mm(mn, truth));
+}
 
 TEST(Verdicts, FingerThatNeverMovesIsNotExcited) {
   SyntheticOptions o;

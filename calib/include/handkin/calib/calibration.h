@@ -46,6 +46,17 @@ struct FitOptions {
   double flat_sigma_rad = 0.005;
   /// Hinge residual (HingeGyroCost), rad/s.
   double hinge_sigma_rad_s = 0.05;
+  /// Prior sd of each IMU's accelerometer bias per axis (m/s², AccBiasPrior; the population's
+  /// turn-on bias after mounting, ~10 mg). The joint refinement fits an offset per IMU
+  /// (LeverArmCost; FlatUpCost with acc_bias_full_model); 0 fits none.
+  double acc_bias_sigma_m_s2 = 0.1;
+  /// true: the bias is the accelerometer's (a - b everywhere: the flat pose and every lever arm)
+  /// and is written to the model's intrinsics (exact for accelerometers whose only error is a
+  /// bias). false (default): the norm form of the lever arm cannot tell a bias from the scale
+  /// and misalignment errors of the same size (1 %, 0.5° of g ≈ 0.1 m/s²), so the offset enters
+  /// only the lever arms between two finger IMUs, as a nuisance parameter that absorbs those
+  /// errors, and is not written (measured: docs/calibration.md, accuracy study).
+  bool acc_bias_full_model = false;
   /// Lever-arm residual (LeverArmCost), m/s².
   double lever_sigma_m_s2 = 0.2;
   /// IMU origin off the plane of its hinge, mm (AxisOffsetPrior; MountingPrior's z).

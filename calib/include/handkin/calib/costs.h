@@ -55,21 +55,47 @@ T smooth_norm(const Vec3<T>& v, double eps) {
   return sqrt(v.squaredNorm() + T(eps * eps));
 }
 
-/* Flat pose: the mean accelerometer direction â_i over the flat phase is the segment's x.
+/* Flat pose: the mean specific force ā_i over the flat phase, less the IMU's accelerometer bias
+ * b_i (m/s², a parameter: AccBiasPrior), points along the segment's x:
  *
- *   r = (x_i - â_i) / σ          (3 residuals; σ in rad, the direction's standard deviation)
+ *   r = (x_i - (ā_i - b_i) / |ā_i - b_i|) / σ          (3 residuals; σ in rad)
+ *
+ * σ is the direction's own spread (noise, a table that is not quite flat); without the bias the
+ * flat pose alone cannot tell a tilted IMU from a biased one (0.1 m/s² across x is 0.6°): the
+ * lever arm (LeverArmCost) at many orientations separates them.
  */
 struct FlatUpCost {
-  FlatUpCost(const Vec3d& acc_dir, double sigma_rad) : a_(acc_dir.normalized()), s_(sigma_rad) {}
+  FlatUpCost(const Vec3d& mean_acc_m_s2, double sigma_rad) : a_(mean_acc_m_s2), s_(sigma_rad) {}
   template <typename T>
-  bool operator()(const T* x, T* r) const {
-    for (int i = 0; i < 3; ++i) r[i] = (x[i] - T(a_[i])) / T(s_);
+  bool operator()(const T* x, const T* b, T* r) const {
+    const Eigen::Map<const Vec3<T>> bb(b);
+    const Vec3<T> u = (a_.cast<T>() - bb).normalized();
+    for (int i = 0; i < 3; ++i) r[i] = (x[i] - u[i]) / T(s_);
     return true;
   }
-  static ceres::CostFunction* Create(const Vec3d& acc_dir, double sigma_rad) {
-    return new ceres::AutoDiffCostFunction<FlatUpCost, 3, 3>(new FlatUpCost(acc_dir, sigma_rad));
+  static ceres::CostFunction* Create(const Vec3d& mean_acc_m_s2, double sigma_rad) {
+    return new ceres::AutoDiffCostFunction<FlatUpCost, 3, 3, 3>(
+        new FlatUpCost(mean_acc_m_s2, sigma_rad));
   }
   Vec3d a_;
+  double s_;
+};
+
+/* Population prior of one IMU's accelerometer bias b (m/s², IMU axes; corrected specific force
+ * a - b), σ per axis:
+ *
+ *   r = b / σ          (3 residuals)
+ */
+struct AccBiasPrior {
+  explicit AccBiasPrior(double sigma_m_s2) : s_(sigma_m_s2) {}
+  template <typename T>
+  bool operator()(const T* b, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = b[i] / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double sigma_m_s2) {
+    return new ceres::AutoDiffCostFunction<AccBiasPrior, 3, 3>(new AccBiasPrior(sigma_m_s2));
+  }
   double s_;
 };
 
@@ -245,12 +271,17 @@ struct HingeElevationCost {
 
 /* Rotating lever arm (Seel, Schauer & Raisch 2012, eq. 3; Crabolu et al. 2017): the joint centre
  * is one point of both segments, so its acceleration computed from either IMU must agree. From
- * IMU i with the centre at c_i (in IMU i's axes, relative to its origin) that specific force is
- *   a_i + Γ_i c_i,    Γ_i = [ω_i]×² + [ω̇_i]×   (centripetal and tangential terms),
+ * IMU i with the centre at c_i (in IMU i's axes, relative to its origin) and the accelerometer
+ * bias b_i (m/s², IMU axes) that specific force is
+ *   a_i - b_i + Γ_i c_i,    Γ_i = [ω_i]×² + [ω̇_i]×   (centripetal and tangential terms),
  * and, the orientations being unknown, its norms are compared:
  *
- *   r = ( |a_p + Γ_p c_p| - |a_c + Γ_c c_c| ) / σ          (c in mm, converted to m; σ in m/s²)
+ *   r = ( |a_p - b_p + Γ_p c_p| - |a_c - b_c + Γ_c c_c| ) / σ     (c in mm, converted to m; σ in
+ * m/s²)
  *
+ * Each norm changes by ê·b with a bias, ê the direction of that specific force in the IMU: as the
+ * segments turn against gravity and against each other, ê sweeps the IMU's axes and the biases
+ * become observable (for a hinge, all but a common component along the axes).
  * For a hinge the centre may slide along the axis: AxisOffsetPrior removes that null space.
  */
 struct LeverArmCost {
@@ -258,22 +289,26 @@ struct LeverArmCost {
                double sigma_m_s2)
       : a_p_(a_p), a_c_(a_c), G_p_(G_p), G_c_(G_c), s_(sigma_m_s2) {}
   template <typename T>
-  bool operator()(const T* c_p, const T* c_c, T* r) const {
-    const Eigen::Map<const Vec3<T>> cp(c_p), cc(c_c);
-    const Vec3<T> ep = a_p_.cast<T>() + G_p_.cast<T>() * (T(1e-3) * cp);
-    const Vec3<T> ec = a_c_.cast<T>() + G_c_.cast<T>() * (T(1e-3) * cc);
+  bool operator()(const T* c_p, const T* c_c, const T* b_p, const T* b_c, T* r) const {
+    const Eigen::Map<const Vec3<T>> cp(c_p), cc(c_c), bp(b_p), bc(b_c);
+    const Vec3<T> ep = a_p_.cast<T>() - bp + G_p_.cast<T>() * (T(1e-3) * cp);
+    const Vec3<T> ec = a_c_.cast<T>() - bc + G_c_.cast<T>() * (T(1e-3) * cc);
     r[0] = (ep.norm() - ec.norm()) / T(s_);
     return true;
   }
   static ceres::CostFunction* Create(const Vec3d& a_p, const Mat3d& G_p, const Vec3d& a_c,
                                      const Mat3d& G_c, double sigma_m_s2) {
-    return new ceres::AutoDiffCostFunction<LeverArmCost, 1, 3, 3>(
+    return new ceres::AutoDiffCostFunction<LeverArmCost, 1, 3, 3, 3, 3>(
         new LeverArmCost(a_p, G_p, a_c, G_c, sigma_m_s2));
   }
   /// Γ = [ω]×² + [ω̇]× of one IMU at one instant.
   static Mat3d lever_matrix(const Vec3d& w, const Vec3d& dw) {
     const Mat3d W = skew(w);
     return W * W + skew(dw);
+  }
+  /// The unwhitened residual (m/s²) for given centres (mm) and biases (m/s²).
+  double error(const Vec3d& c_p, const Vec3d& c_c, const Vec3d& b_p, const Vec3d& b_c) const {
+    return (a_p_ - b_p + G_p_ * (1e-3 * c_p)).norm() - (a_c_ - b_c + G_c_ * (1e-3 * c_c)).norm();
   }
   Vec3d a_p_, a_c_;
   Mat3d G_p_, G_c_;

@@ -6,6 +6,7 @@
 //   c_p[i], c_c[i]  centre of joint i in its parent's / child's IMU (mm)
 //   tip_mm[f]   fingertip length of finger f (joint centre to tip along the distal segment's y)
 //   L, B        hand length and breadth (mm) of the anthropometric prior
+//   acc_bias[s] accelerometer bias of IMU s (m/s², its axes) → intrinsics.<s>.acc_bias_m_s2
 // Joint i is the joint whose child is sensor i + 1 (names.h numbering). The model follows:
 //   R_imu_seg = [x, z × x, z], z = j_c ⊥ x           (SPEC §2, paper eq. 34 with a functional z)
 //   R_imu_H   = [x_0, y, x_0 × y], y = c_p(middle MCP) ⊥ x_0
@@ -36,6 +37,13 @@ struct FunctionalParams {
   /// Pronation per flexion of each joint (rad/rad; coupled_axis() in costs.h), 0 unless fitted.
   std::array<double, kNumJoints> pro_per_flex{};
   std::array<double, kNumFingers> tip_mm{};
+  /// Accelerometer bias of each IMU (m/s², IMU axes; corrected specific force a - b), fitted in
+  /// the joint refinement (FlatUpCost, LeverArmCost, AccBiasPrior), 0 before.
+  std::array<Vec3d, kNumSensors> acc_bias = [] {
+    std::array<Vec3d, kNumSensors> a;
+    a.fill(Vec3d::Zero());
+    return a;
+  }();
   double L = 190.0, B = 85.0;
   /// Direction that fixes H's y in the hand IMU when the middle finger is absent (constant).
   Vec3d y_ref = Vec3d::UnitY();

@@ -3,6 +3,8 @@
 // everything jointly.
 #pragma once
 
+#include <ceres/ceres.h>
+
 #include <optional>
 #include <vector>
 
@@ -59,6 +61,10 @@ struct JointSamples {
 /// when no recording has a flat phase with that sensor.
 std::optional<Vec3d> flat_up_direction(const std::vector<CalibRecording>& recs, SensorId s);
 
+/// Mean specific force of a sensor over the `flat` phases (IMU axes, m/s², bias not removed),
+/// or nullopt when no recording has a flat phase with that sensor (FlatUpCost).
+std::optional<Vec3d> flat_mean_acc(const std::vector<CalibRecording>& recs, SensorId s);
+
 /// Samples of joint k of finger f. The hinge samples come from every moving instant for the
 /// 1-DoF joints (k = 1, 2) and, for the root joint (MCP / CMC, 2 DoF), from the `flex` phases when
 /// a recording labels them (no abduction there), else from every moving instant. Evenly thinned
@@ -104,9 +110,16 @@ struct CentreFit {
 /// Joint centre in both IMUs (LeverArmCost, Cauchy loss) with the hinge null space fixed by
 /// AxisOffsetPrior of standard deviation axis_sigma_mm (j_c, x_c held constant). Starts from
 /// c_p0, c_c0 (mm). For a 2-DoF joint that abducts the centre is observable without the prior:
-/// pass a large axis_sigma_mm there.
+/// pass a large axis_sigma_mm there. The accelerometer biases b_p, b_c (m/s², IMU axes) are held
+/// at the values given (the joint refinement fits them).
 CentreFit fit_joint_centre(const std::vector<LeverSample>& samples, const Vec3d& j_c,
                            const Vec3d& x_c, const Vec3d& c_p0, const Vec3d& c_c0,
-                           double axis_sigma_mm, const FitOptions& options);
+                           double axis_sigma_mm, const FitOptions& options,
+                           const Vec3d& b_p = Vec3d::Zero(), const Vec3d& b_c = Vec3d::Zero());
+
+/// The Ceres options every step of the functional calibration starts from (DENSE_QR, one thread,
+/// tight tolerances, FitOptions::max_iterations, silent); the joint refinement changes the
+/// linear solver to SPARSE_NORMAL_CHOLESKY.
+ceres::Solver::Options solver_options(const FitOptions& options);
 
 }  // namespace handkin::calib
