@@ -3,6 +3,7 @@
 // Usage: calib_study [N_SUBJECTS=5] [--seeds A-B] [--no-noise] [--ideal-joints] [--detail]
 //                    [--functional-only | --paper-only] [--acc-bias-sigma S]
 // --acc-bias-sigma S: FitOptions::acc_bias_sigma_m_s2 (0: accelerometer biases not fitted).
+// --max-samples N: FitOptions::max_samples_per_joint.
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -146,6 +147,7 @@ int main(int argc, char** argv) {
   int first = 1, last = 5;
   bool noise = true, ideal_joints = false, paper_too = true, functional_too = true;
   double acc_bias_sigma = calib::FitOptions{}.acc_bias_sigma_m_s2;
+  int max_samples = calib::FitOptions{}.max_samples_per_joint;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
       noise = false;
@@ -159,6 +161,8 @@ int main(int argc, char** argv) {
       functional_too = false;
     } else if (std::strcmp(argv[i], "--acc-bias-sigma") == 0 && i + 1 < argc) {
       acc_bias_sigma = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--max-samples") == 0 && i + 1 < argc) {
+      max_samples = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
       if (std::sscanf(argv[++i], "%d-%d", &first, &last) != 2 || first < 0 || last < first) {
         std::fprintf(stderr, "--seeds: found '%s', expected A-B with 0 <= A <= B\n", argv[i]);
@@ -189,6 +193,7 @@ int main(int argc, char** argv) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
       fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
+      fo.max_samples_per_joint = max_samples;
       const std::clock_t c0 = std::clock();
       const HandModel fit = calib::fit(std::vector<calib::CalibRecording>{cr}, fo);
       // Processor time of this process (the fit is single-threaded): one core's time, whatever

@@ -54,7 +54,11 @@ TEST_P(ExactRecovery, IdentificationStepsRecoverTheTruth) {
   o.seed = std::get<1>(GetParam());
   const HandModel truth = testing::synthetic_truth(o);
   const CalibRecording rec = testing::synthetic_recording(truth, o);
+  // The steps' centre fit carries a weak axis prior (σ 50 mm at a root joint) whose pull on the
+  // middle MCP centre, hence on H, scales with 1 / samples: 1500 samples keep it below 1e-3°
+  // (with the default 500 it is 2e-3°).
   FitOptions fo;
+  fo.max_samples_per_joint = 1500;
   const FunctionalParams p = initialise_functional({rec}, fo);
   const HandModel m = assemble_model(p);
   expect_model_near(m, truth, 1e-3, 1e-2, false);

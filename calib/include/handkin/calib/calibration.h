@@ -72,7 +72,10 @@ struct FitOptions {
   /// Samples where neither IMU of a joint turns faster than this carry no information (rad/s).
   double min_motion_rad_s = 0.3;
   /// At most this many samples per joint and residual kind (evenly spread over the recording).
-  int max_samples_per_joint = 1500;
+  /// The data residuals are correlated over 10-50 grid samples (their integrated autocorrelation
+  /// time, which the whitening accounts for): 500 of a 46 s calibration recording keep the
+  /// accuracy of 1500 (docs/calibration.md) at a third of the time.
+  int max_samples_per_joint = 500;
   /// Cauchy loss scale, in units of the residual's standard deviation.
   double robust_scale_sigma = 3.0;
   /// Joint refinement after the identification steps.
