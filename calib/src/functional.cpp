@@ -849,7 +849,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       const std::string path = "intrinsics." + sensor_name(s) + ".acc_bias_m_s2";
       const Vec3d sd = have_cov ? triple(derived_sd, at) : Vec3d::Zero();
       const std::string sds = "sd [" + fmt(sd[0], 3) + ", " + fmt(sd[1], 3) + ", " + fmt(sd[2], 3) +
-                              "] m/s², prior " + fmt(o.acc_bias_sigma_m_s2, 3) + " m/s²";
+                              "] m/s^2, prior " + fmt(o.acc_bias_sigma_m_s2, 3) + " m/s^2";
       if (!o.acc_bias_full_model) {
         verdict(path, Verdict::kNotExcited,
                 s == kHandSensor
