@@ -844,6 +844,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
   // Accelerometer biases: written where fitted as such (acc_bias_full_model), with the sd in the
   // verdict (the uncertainty block of SPEC §4 has the model's shape, without intrinsics).
   if (o.refine && o.acc_bias_sigma_m_s2 > 0) {
+    double nuisance_sd_max = 0.0;
     for (SensorId s = 0; s < kNumSensors; ++s) {
       if (!in_problem(p, s)) continue;
       const std::string path = "intrinsics." + sensor_name(s) + ".acc_bias_m_s2";
@@ -851,15 +852,8 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       const std::string sds = "sd [" + fmt(sd[0], 3) + ", " + fmt(sd[1], 3) + ", " + fmt(sd[2], 3) +
                               "] m/s^2, prior " + fmt(o.acc_bias_sigma_m_s2, 3) + " m/s^2";
       if (!o.acc_bias_full_model) {
-        verdict(path, Verdict::kNotExcited,
-                s == kHandSensor
-                    ? "not fitted: only the root joints' lever arms see the hand IMU's bias, and "
-                      "the hand turns too slowly there to tell it from the root centres"
-                    : "not written: fitted only as an offset of the finger joints' lever arms (" +
-                          (have_cov ? sds : std::string("no sd")) +
-                          "), which their norms cannot tell from the accelerometer's scale and "
-                          "misalignment errors (FitOptions::acc_bias_full_model fits the bias "
-                          "itself)");
+        // One verdict for all IMUs below: the offsets are not model parameters.
+        if (s != kHandSensor) nuisance_sd_max = std::max(nuisance_sd_max, sd.maxCoeff());
         continue;
       }
       model.intrinsics[s].acc_bias_m_s2 = p.acc_bias[s];
@@ -884,6 +878,16 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       else
         verdict(path, Verdict::kIdentified, sds);
     }
+    if (!o.acc_bias_full_model)
+      verdict("intrinsics.acc_bias_m_s2", Verdict::kNotExcited,
+              "not written: fitted only as an offset per finger IMU in the finger joints' lever "
+              "arms (sd up to " +
+                  (have_cov ? fmt(nuisance_sd_max, 3) + " m/s^2" : std::string("unknown")) +
+                  ", prior " + fmt(o.acc_bias_sigma_m_s2, 3) +
+                  " m/s^2), which their norms cannot tell from the accelerometers' scale and "
+                  "misalignment errors; the hand IMU's is not fitted (the hand turns too slowly "
+                  "to tell it from the root centres). FitOptions::acc_bias_full_model fits the "
+                  "biases themselves");
   }
   if (have_cov) model.uncertainty = unc;
   model.fit = report;

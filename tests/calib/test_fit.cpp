@@ -179,7 +179,8 @@ TEST(AccelerometerBias, RecoveredOnExactData) {
   const HandModel mn = fit({rec}, nuisance);
   const SensorId ip = sensor_id(Finger::kIndex, 0);
   EXPECT_FALSE(mn.intrinsics.count(ip) && mn.intrinsics.at(ip).acc_bias_m_s2);
-  const ParameterVerdict* v = find_verdict(mn, "intrinsics.index_proximal.acc_bias_m_s2");
+  EXPECT_EQ(find_verdict(mn, "intrinsics.index_proximal.acc_bias_m_s2"), nullptr);
+  const ParameterVerdict* v = find_verdict(mn, "intrinsics.acc_bias_m_s2");
   ASSERT_NE(v, nullptr);
   EXPECT_NE(v->reason.find("not written"), std::string::npos) << v->reason;
   std::printf(
