@@ -2,8 +2,13 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
+#include <numeric>
 #include <sstream>
+
+#include "handkin/calib/steps.h"
 
 namespace handkin::calib {
 namespace {
@@ -63,6 +68,11 @@ std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw, do
   mc.coverage = Eigen::SelfAdjointEigenSolver<Mat3d>(scatter).eigenvalues().minCoeff();
   if (mc.coverage < min_coverage) return std::nullopt;
   field /= raw.size();
+  // A still sensor's noise ball also "covers the sphere" about a centre inside it: the radius
+  // must be a field (the Earth's is 25-65 µT) and the readings must spread over a good part of it.
+  double spread = 0.0;
+  for (const Vec3d& m : raw) spread += (m - mean).squaredNorm();
+  if (field < 10.0 || std::sqrt(spread / raw.size()) < 0.3 * field) return std::nullopt;
   mc.field_ut = field;
   const double k = 1.0 + h_c.dot(A * h_c);
   const Mat3d M = A / k;
@@ -93,6 +103,453 @@ std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw, do
   }
   mc.residual_rms_ut = std::sqrt(ss / raw.size());
   return mc;
+}
+
+// ---- Attitude-aided magnetometer calibration ----------------------------------------------------
+
+namespace {
+
+/// G(ω) = [I | W(ω)], W(ω) vec(E) = E ω (vec row-major).
+StrapdownJacobian forcing(const Vec3d& w) {
+  StrapdownJacobian G = StrapdownJacobian::Zero();
+  G.leftCols<3>().setIdentity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) G(i, 3 + 3 * i + j) = w[j];
+  return G;
+}
+
+/// Mean up direction (accelerometer) over [begin, end) in the IMU axes at index `at`, each sample
+/// turned by the strapdown (a "rest" may still turn slowly, up to the rest threshold).
+Vec3d mean_up(const CalibRecording& rec, SensorId s, std::size_t begin, std::size_t end,
+              const std::vector<Mat3d>& R, std::size_t first, std::size_t at) {
+  Vec3d a = Vec3d::Zero();
+  for (std::size_t n = begin; n < end; ++n)
+    a += R[at - first].transpose() * (R[n - first] * rec.sensors[s].acc_m_s2[n]);
+  return a.norm() > 0 ? Vec3d(a.normalized()) : Vec3d(Vec3d::UnitX());
+}
+
+/// Batch-means estimate of the integrated autocorrelation time of a series (≥ 1).
+double correlation_time(const std::vector<double>& x, std::size_t batch) {
+  const std::size_t nb = x.size() / batch;
+  if (nb < 5) return 1.0;
+  const double mean = std::accumulate(x.begin(), x.end(), 0.0) / x.size();
+  double var = 0.0;
+  for (double v : x) var += (v - mean) * (v - mean);
+  var /= x.size();
+  if (var <= 0) return 1.0;
+  double vb = 0.0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < batch; ++i) m += x[b * batch + i];
+    m /= batch;
+    vb += (m - mean) * (m - mean);
+  }
+  vb /= nb;
+  return std::max(1.0, batch * vb / var);
+}
+
+std::string vec_str(const Vec3d& v, int prec = 2) {
+  return "[" + fmt(v.x(), prec) + ", " + fmt(v.y(), prec) + ", " + fmt(v.z(), prec) + "]";
+}
+
+}  // namespace
+
+void collect_mag_pieces(const CalibRecording& rec, SensorId s, const DataOptions& data,
+                        std::size_t stride, std::vector<MagPiece>& pieces,
+                        std::vector<MagAttitudeSample>& samples) {
+  if (!rec.has_sensor(s) || rec.sensors[s].mag_ut.size() != rec.size || rec.size < 2) return;
+  // Rests: the labelled flat poses and rests, and the detected rests (which need every sensor
+  // quiet, so may miss one), merged where they overlap.
+  std::vector<PhaseSpan> spans = detect_rest(rec, data);
+  for (const char* label : {"flat", "rest"})
+    for (const PhaseSpan& p : rec.spans(label)) spans.push_back(p);
+  std::sort(spans.begin(), spans.end(),
+            [](const PhaseSpan& a, const PhaseSpan& b) { return a.begin < b.begin; });
+  std::vector<PhaseSpan> rests;
+  for (PhaseSpan p : spans) {
+    p.end = std::min(p.end, rec.size);
+    if (p.end <= p.begin + 1) continue;
+    if (!rests.empty() && p.begin <= rests.back().end)
+      rests.back().end = std::max(rests.back().end, p.end);
+    else
+      rests.push_back(p);
+  }
+  stride = std::max<std::size_t>(1, stride);
+  const std::vector<Vec3d>& w = rec.sensors[s].gyr_rad_s;
+  const double dt = rec.dt_s;
+  for (std::size_t i = 0; i < rests.size(); ++i) {
+    const PhaseSpan& rest = rests[i];
+    const std::size_t a = rest.end - 1;  // anchor: the rest's last sample
+    const std::size_t first = i == 0 ? 0 : rest.begin;
+    const bool has_next = i + 1 < rests.size();
+    const std::size_t mag_end = has_next ? rests[i + 1].begin : rec.size;
+    const std::size_t int_end = has_next ? rests[i + 1].end : rec.size;
+    // Orientation Δ and its sensitivity K on [first, int_end).
+    std::vector<Mat3d> R(int_end - first, Mat3d::Identity());
+    std::vector<StrapdownJacobian> K(int_end - first, StrapdownJacobian::Zero());
+    const std::vector<Quatd> fwd = strapdown(rec, s, a, a, int_end);
+    for (std::size_t n = a; n < int_end; ++n) R[n - first] = fwd[n - a].toRotationMatrix();
+    if (a > first) {
+      const std::vector<Quatd> bwd = strapdown(rec, s, a, first, a);
+      for (std::size_t n = first; n < a; ++n) R[n - first] = bwd[n - first].toRotationMatrix();
+    }
+    for (std::size_t n = a; n + 1 < int_end; ++n) {
+      const Mat3d dR = R[n - first].transpose() * R[n + 1 - first];
+      K[n + 1 - first] =
+          dR.transpose() * (K[n - first] + 0.5 * dt * forcing(w[n])) + 0.5 * dt * forcing(w[n + 1]);
+    }
+    for (std::size_t n = a; n > first; --n) {
+      const Mat3d dR = R[n - first].transpose() * R[n - 1 - first];
+      K[n - 1 - first] =
+          dR.transpose() * (K[n - first] - 0.5 * dt * forcing(w[n])) - 0.5 * dt * forcing(w[n - 1]);
+    }
+    MagPiece piece;
+    piece.up = mean_up(rec, s, rest.begin, rest.end, R, first, a);
+    piece.duration_s = (mag_end - first) * dt;
+    for (std::size_t n = rest.begin; n < rest.end; ++n)
+      piece.rest_acc_m_s2 += R[n - first] * rec.sensors[s].acc_m_s2[n];
+    piece.rest_acc_m_s2 /= static_cast<double>(rest.end - rest.begin);
+    const std::size_t index = pieces.size();
+    pieces.push_back(piece);
+    for (std::size_t n = first; n < mag_end; n += stride) {
+      const Vec3d& m = rec.sensors[s].mag_ut[n];
+      if (!m.allFinite()) continue;
+      MagAttitudeSample smp;
+      smp.R_anchor_imu = R[n - first];
+      smp.K = K[n - first];
+      smp.raw_ut = m;
+      smp.acc_m_s2 = rec.sensors[s].acc_m_s2[n];
+      smp.piece = index;
+      samples.push_back(smp);
+    }
+  }
+}
+
+namespace {
+
+struct PieceFrame {
+  Vec3d u, e1, e2;
+};
+
+PieceFrame piece_frame(const Vec3d& up) {
+  PieceFrame f;
+  f.u = up.normalized();
+  Vec3d a = Vec3d::Zero();
+  int k = 0;
+  f.u.cwiseAbs().minCoeff(&k);
+  a[k] = 1.0;
+  f.e1 = (a - a.dot(f.u) * f.u).normalized();
+  f.e2 = f.u.cross(f.e1);
+  return f;
+}
+
+/// Parameters of the attitude-aided problem.
+struct AttitudeParams {
+  double s[6] = {1, 0, 0, 1, 0, 1};
+  double h[3] = {0, 0, 0};
+  double f[2] = {0, 0};
+  std::vector<double> psi;
+  std::vector<std::array<double, 3>> db;
+  double e[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  double ba[3] = {0, 0, 0};
+};
+
+}  // namespace
+
+std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
+    const std::vector<MagPiece>& pieces, const std::vector<MagAttitudeSample>& samples,
+    const AttitudeMagOptions& opt) {
+  // Pieces in use: long enough and with samples.
+  std::vector<int> count(pieces.size(), 0);
+  for (const MagAttitudeSample& m : samples) ++count[m.piece];
+  std::vector<int> used(pieces.size(), -1);
+  int K = 0;
+  for (std::size_t k = 0; k < pieces.size(); ++k)
+    if (count[k] >= 10 && pieces[k].duration_s >= opt.min_piece_s) used[k] = K++;
+  std::vector<const MagAttitudeSample*> data;
+  for (const MagAttitudeSample& m : samples)
+    if (used[m.piece] >= 0) data.push_back(&m);
+  if (K == 0 || data.size() < 30) return std::nullopt;
+  std::vector<PieceFrame> frame(K);
+  std::vector<const MagPiece*> piece(K);
+  for (std::size_t k = 0; k < pieces.size(); ++k)
+    if (used[k] >= 0) {
+      frame[used[k]] = piece_frame(pieces[k].up);
+      piece[used[k]] = &pieces[k];
+    }
+
+  // Start: S = I and a free field per piece, linear in (h, m0_k): Δ h + m0_k = Δ m.
+  AttitudeParams p;
+  p.psi.assign(K, 0.0);
+  p.db.assign(K, {0.0, 0.0, 0.0});
+  {
+    const int n = 3 + 3 * K;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+    for (const MagAttitudeSample* m : data) {
+      Eigen::Matrix<double, 3, Eigen::Dynamic> row = Eigen::MatrixXd::Zero(3, n);
+      row.leftCols<3>() = m->R_anchor_imu;
+      row.block<3, 3>(0, 3 + 3 * used[m->piece]).setIdentity();
+      A += row.transpose() * row;
+      b += row.transpose() * (m->R_anchor_imu * m->raw_ut);
+    }
+    const double ridge = std::pow(opt.sigma_ut / opt.hard_iron_prior_ut, 2);
+    for (int i = 0; i < 3; ++i) A(i, i) += ridge;
+    const Eigen::VectorXd x = A.ldlt().solve(b);
+    double bh = 0.0, bv = 0.0;
+    for (int k = 0; k < K; ++k) {
+      const Vec3d m0 = x.segment<3>(3 + 3 * k);
+      bv += m0.dot(frame[k].u);
+      bh += (m0 - m0.dot(frame[k].u) * frame[k].u).norm();
+      p.psi[k] = std::atan2(m0.dot(frame[k].e2), m0.dot(frame[k].e1));
+    }
+    for (int i = 0; i < 3; ++i) p.h[i] = x[i];
+    p.f[0] = bh / K;
+    p.f[1] = bv / K;
+  }
+
+  auto build = [&](ceres::Problem& problem, double sigma, double sigma_a,
+                   const std::vector<const MagAttitudeSample*>& use, bool robust) {
+    for (const MagAttitudeSample* m : use) {
+      const int k = used[m->piece];
+      problem.AddResidualBlock(
+          MagAttitudeCost::Create(*m, frame[k].u, frame[k].e1, frame[k].e2, sigma),
+          robust ? new ceres::CauchyLoss(opt.robust_scale_sigma) : nullptr, p.s, p.h, p.f,
+          &p.psi[k], p.db[k].data(), p.e);
+    }
+    if (opt.use_accelerometer) {
+      for (const MagAttitudeSample* m : use) {
+        const int k = used[m->piece];
+        problem.AddResidualBlock(AccAttitudeCost::Create(m->R_anchor_imu, m->K, m->acc_m_s2,
+                                                         piece[k]->rest_acc_m_s2, sigma_a),
+                                 new ceres::CauchyLoss(opt.robust_scale_sigma), p.db[k].data(), p.e,
+                                 p.ba);
+      }
+      problem.AddResidualBlock(
+          BlockPrior<3>::Create(Vec3d::Zero(), Vec3d::Constant(opt.acc_bias_prior_m_s2)), nullptr,
+          p.ba);
+    }
+    for (int k = 0; k < K; ++k) {
+      problem.AddResidualBlock(
+          BlockPrior<3>::Create(Vec3d::Zero(), Vec3d::Constant(opt.gyr_bias_prior_rad_s)), nullptr,
+          p.db[k].data());
+    }
+    Eigen::Matrix<double, 6, 1> s0;
+    s0 << 1, 0, 0, 1, 0, 1;
+    problem.AddResidualBlock(
+        BlockPrior<6>::Create(s0, Eigen::Matrix<double, 6, 1>::Constant(opt.soft_iron_prior)),
+        nullptr, p.s);
+    problem.AddResidualBlock(
+        BlockPrior<3>::Create(Vec3d::Zero(), Vec3d::Constant(opt.hard_iron_prior_ut)), nullptr,
+        p.h);
+    problem.AddResidualBlock(
+        BlockPrior<9>::Create(Eigen::Matrix<double, 9, 1>::Zero(),
+                              Eigen::Matrix<double, 9, 1>::Constant(opt.gyr_scale_prior)),
+        nullptr, p.e);
+    if (!opt.fit_gyr_scale) problem.SetParameterBlockConstant(p.e);
+  };
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 100;
+  so.logging_type = ceres::SILENT;
+
+  // Residuals (unwhitened) at the current parameters.
+  auto residuals = [&]() {
+    std::vector<Vec3d> r;
+    r.reserve(data.size());
+    for (const MagAttitudeSample* m : data) {
+      const int k = used[m->piece];
+      MagAttitudeCost c(*m, frame[k].u, frame[k].e1, frame[k].e2, 1.0);
+      Vec3d v;
+      c(p.s, p.h, p.f, &p.psi[k], p.db[k].data(), p.e, v.data());
+      r.push_back(v);
+    }
+    return r;
+  };
+
+  auto acc_residuals = [&]() {
+    std::vector<Vec3d> r;
+    r.reserve(data.size());
+    for (const MagAttitudeSample* m : data) {
+      const int k = used[m->piece];
+      AccAttitudeCost c(m->R_anchor_imu, m->K, m->acc_m_s2, piece[k]->rest_acc_m_s2, 1.0);
+      Vec3d v;
+      c(p.db[k].data(), p.e, p.ba, v.data());
+      r.push_back(v);
+    }
+    return r;
+  };
+  // The sd of a residual series from its spread (1.4826 MAD), inflated by √τ for its
+  // correlation in time (τ by batch means of 20 samples).
+  auto spread_sd = [&](const std::vector<Vec3d>& r) {
+    std::vector<double> all;
+    for (const Vec3d& v : r)
+      for (int i = 0; i < 3; ++i) all.push_back(std::abs(v[i]));
+    const double spread = std::max(1e-3, 1.4826 * median(all));
+    double tau = 1.0;
+    for (int i = 0; i < 3; ++i) {
+      std::vector<double> x;
+      for (const Vec3d& v : r) x.push_back(std::clamp(v[i], -3 * spread, 3 * spread));
+      tau = std::max(tau, correlation_time(x, 20));
+    }
+    return spread * std::sqrt(tau);
+  };
+
+  // Pass 1 at the nominal sds, pass 2 at the sds of pass 1's residuals.
+  double sigma = opt.sigma_ut, sigma_a = opt.acc_sigma_m_s2;
+  for (int pass = 0; pass < 2; ++pass) {
+    ceres::Problem problem;
+    build(problem, sigma, sigma_a, data, true);
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    if (pass == 0) {
+      sigma = spread_sd(residuals());
+      if (opt.use_accelerometer) sigma_a = spread_sd(acc_residuals());
+    }
+  }
+
+  AttitudeMagCalibration out;
+  out.soft_iron << p.s[0], p.s[1], p.s[2], p.s[1], p.s[3], p.s[4], p.s[2], p.s[4], p.s[5];
+  out.hard_iron_ut = Vec3d(p.h[0], p.h[1], p.h[2]);
+  out.field_horizontal_ut = p.f[0];
+  out.field_vertical_ut = p.f[1];
+  out.sigma_ut = sigma;
+  out.acc_sigma_m_s2 = opt.use_accelerometer ? sigma_a : 0.0;
+  out.acc_bias_m_s2 = Vec3d(p.ba[0], p.ba[1], p.ba[2]);
+  out.pieces = static_cast<std::size_t>(K);
+  out.samples = data.size();
+  {
+    const std::vector<Vec3d> r = residuals();
+    double ss = 0.0;
+    for (const Vec3d& v : r) ss += v.squaredNorm();
+    out.residual_rms_ut = std::sqrt(ss / (3.0 * r.size()));
+  }
+  for (const MagAttitudeSample* m : data)
+    out.rotation_deg =
+        std::max(out.rotation_deg, Eigen::AngleAxisd(m->R_anchor_imu).angle() * 180.0 / M_PI);
+
+  // Information: Gauss-Newton JᵀJ of every residual and prior, the sample residuals' Jacobians
+  // taken at the fitted (noise-free) readings m̂ = h + S⁻¹ Exp(Kθ) Δᵀ m0 — at the measured ones
+  // the noise itself would look like excitation of S — over the inliers (residual < 3 σ).
+  std::vector<MagAttitudeSample> clean;
+  {
+    const std::vector<Vec3d> r = residuals();
+    const Mat3d Sinv = out.soft_iron.inverse();
+    Eigen::Matrix<double, 12, 1> th;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      if (r[i].norm() > opt.robust_scale_sigma * sigma) continue;
+      const MagAttitudeSample& m = *data[i];
+      const int k = used[m.piece];
+      for (int j = 0; j < 3; ++j) th[j] = p.db[k][j];
+      for (int j = 0; j < 9; ++j) th[3 + j] = p.e[j];
+      const Vec3d m0 =
+          p.f[0] * (std::cos(p.psi[k]) * frame[k].e1 + std::sin(p.psi[k]) * frame[k].e2) +
+          p.f[1] * frame[k].u;
+      const Vec3d a = m.K * th, v = m.R_anchor_imu.transpose() * m0;
+      Vec3d w;
+      ceres::AngleAxisRotatePoint(a.data(), v.data(), w.data());
+      MagAttitudeSample c = m;
+      c.raw_ut = out.hard_iron_ut + Sinv * w;
+      clean.push_back(c);
+    }
+  }
+  std::vector<const MagAttitudeSample*> clean_ptr;
+  for (const MagAttitudeSample& c : clean) clean_ptr.push_back(&c);
+  ceres::Problem problem;
+  build(problem, sigma, sigma_a, clean_ptr, false);
+  std::vector<double*> blocks = {p.s, p.h, p.f};
+  for (int k = 0; k < K; ++k) blocks.push_back(&p.psi[k]);
+  for (int k = 0; k < K; ++k) blocks.push_back(p.db[k].data());
+  if (opt.fit_gyr_scale) blocks.push_back(p.e);
+  if (opt.use_accelerometer) blocks.push_back(p.ba);
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  ceres::CRSMatrix crs;
+  problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(crs.num_cols, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row)
+    for (int a = crs.rows[row]; a < crs.rows[row + 1]; ++a)
+      for (int b = crs.rows[row]; b < crs.rows[row + 1]; ++b)
+        info(crs.cols[a], crs.cols[b]) += crs.values[a] * crs.values[b];
+  const Eigen::MatrixXd cov =
+      info.ldlt().solve(Eigen::MatrixXd::Identity(info.rows(), info.cols()));
+  const Mat3d Ch = cov.block<3, 3>(6, 6);
+  const Eigen::Matrix<double, 6, 6> Cs = cov.block<6, 6>(0, 6 - 6);
+  for (int i = 0; i < 3; ++i) out.hard_iron_sd_ut[i] = std::sqrt(std::max(0.0, Ch(i, i)));
+  Eigen::SelfAdjointEigenSolver<Mat3d> esh(Ch);
+  out.hard_iron_min_information = 1.0 / std::max(1e-300, esh.eigenvalues()[2]);
+  out.hard_iron_worst_direction = esh.eigenvectors().col(2);
+  const int sidx[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      out.soft_iron_sd(i, j) = std::sqrt(std::max(0.0, Cs(sidx[i][j], sidx[i][j])));
+  {
+    // Shape of S: the complement of its scale direction (1, 0, 0, 1, 0, 1)/√3.
+    Eigen::Matrix<double, 6, 1> nrm;
+    nrm << 1, 0, 0, 1, 0, 1;
+    nrm.normalize();
+    const Eigen::Matrix<double, 6, 6> P =
+        Eigen::Matrix<double, 6, 6>::Identity() - nrm * nrm.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> esP(P);
+    const Eigen::Matrix<double, 6, 5> Q = esP.eigenvectors().rightCols<5>();  // eigenvalue 1
+    const Eigen::Matrix<double, 5, 5> Cshape = Q.transpose() * Cs * Q;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> esS(Cshape);
+    out.soft_iron_shape_ratio =
+        std::sqrt(std::max(0.0, esS.eigenvalues()[4])) / opt.soft_iron_prior;
+  }
+
+  // Verdicts, with the reason in words.
+  const double worst_sd = std::sqrt(1.0 / std::max(1e-300, out.hard_iron_min_information));
+  const std::string how = "attitude-aided fit (strapdown from " + std::to_string(K) +
+                          " rest(s), largest turn " + fmt(out.rotation_deg, 3) + " deg, " +
+                          std::to_string(out.samples) + " samples, residual sd " +
+                          fmt(out.sigma_ut, 2) + " uT)";
+  if (worst_sd <= opt.identified_sd_ut) {
+    out.hard_iron_verdict = Verdict::kIdentified;
+    out.hard_iron_reason = how + ": hard-iron sd " + vec_str(out.hard_iron_sd_ut) + " uT";
+  } else if (worst_sd <= opt.weak_sd_ut) {
+    out.hard_iron_verdict = Verdict::kWeak;
+    out.hard_iron_reason = how + ": hard iron weakly determined along " +
+                           vec_str(out.hard_iron_worst_direction) + " (sd " + fmt(worst_sd, 2) +
+                           " uT)";
+  } else {
+    out.hard_iron_verdict = Verdict::kNotExcited;
+    out.hard_iron_reason = how +
+                           ": the sensor did not turn about enough axes; hard iron not "
+                           "identified along " +
+                           vec_str(out.hard_iron_worst_direction) + " (sd " + fmt(worst_sd, 2) +
+                           " uT)";
+  }
+  const std::string prior = "prior toward I (sd " + fmt(opt.soft_iron_prior, 2) + " per entry)";
+  if (out.soft_iron_shape_ratio <= opt.weak_ratio) {
+    out.soft_iron_verdict = Verdict::kIdentified;
+    out.soft_iron_reason = how + ": soft-iron shape identified (posterior/prior sd " +
+                           fmt(out.soft_iron_shape_ratio, 2) + "); its scale from the " + prior;
+  } else if (out.soft_iron_shape_ratio <= opt.not_excited_ratio) {
+    out.soft_iron_verdict = Verdict::kWeak;
+    out.soft_iron_reason = how + ": soft-iron shape weakly determined (posterior/prior sd " +
+                           fmt(out.soft_iron_shape_ratio, 2) + "), pulled to the " + prior;
+  } else {
+    out.soft_iron_verdict = Verdict::kNotExcited;
+    out.soft_iron_reason = how + ": the turns do not determine the soft iron (posterior/prior sd " +
+                           fmt(out.soft_iron_shape_ratio, 2) + "): S is the " + prior;
+  }
+  return out;
+}
+
+std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
+    const std::vector<CalibRecording>& recs, SensorId s, const DataOptions& data,
+    const AttitudeMagOptions& options) {
+  std::size_t total = 0;
+  for (const CalibRecording& r : recs)
+    if (r.has_sensor(s)) total += r.sensors[s].mag_ut.size();
+  if (total == 0) return std::nullopt;
+  const std::size_t stride = std::max<std::size_t>(
+      1, (total + options.max_samples - 1) / std::max<std::size_t>(1, options.max_samples));
+  std::vector<MagPiece> pieces;
+  std::vector<MagAttitudeSample> samples;
+  for (const CalibRecording& r : recs) collect_mag_pieces(r, s, data, stride, pieces, samples);
+  return fit_magnetometer_attitude(pieces, samples, options);
 }
 
 std::vector<std::pair<double, double>> allan_deviation(const std::vector<double>& x, double dt,
@@ -156,7 +613,10 @@ AllanFit fit_allan(const std::vector<double>& x, double dt) {
 
 void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& options,
                     HandModel& model) {
-  (void)options;
+  // Below this coverage the ellipsoid's centre is poorly determined along the missing directions
+  // (the simulated hand, 0.03-0.04, gave hard irons 70-80 µT off; fingertips, 0.08-0.17, within
+  // 0.4 µT; docs/calibration.md): the attitude-aided fit instead.
+  constexpr double kMarginalCoverage = 0.06;
   FitReport* report = model.fit ? &*model.fit : nullptr;
   auto verdict = [&](const std::string& path, Verdict v, const std::string& why) {
     if (report) report->verdicts.push_back({path, v, why});
@@ -190,16 +650,30 @@ void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& o
     }
     if (!mag.empty()) {
       const auto mc = fit_magnetometer(mag);
-      if (mc) {
+      if (mc && mc->coverage >= kMarginalCoverage) {
         model.intrinsics[s].mag_hard_iron_ut = mc->hard_iron_ut;
         model.intrinsics[s].mag_soft_iron = mc->soft_iron;
         verdict(base + ".mag_soft_iron", Verdict::kIdentified,
                 "ellipsoid fit: residual " + fmt(mc->residual_rms_ut) + " uT, coverage " +
                     fmt(mc->coverage, 2));
       } else {
-        verdict(base + ".mag_soft_iron", Verdict::kNotExcited,
-                "the sensor did not turn through enough directions for an ellipsoid fit: "
-                "magnetometer hard and soft iron not identified");
+        // Directions not covering the sphere (or only marginally): the attitude-aided fit, which
+        // needs turns about two axes, not a sphere of directions.
+        const auto am = fit_magnetometer_attitude(recs, s, options.data);
+        if (am && am->hard_iron_verdict != Verdict::kNotExcited) {
+          model.intrinsics[s].mag_hard_iron_ut = am->hard_iron_ut;
+          model.intrinsics[s].mag_soft_iron = am->soft_iron;
+          verdict(base + ".mag_hard_iron_ut", am->hard_iron_verdict, am->hard_iron_reason);
+          verdict(base + ".mag_soft_iron", am->soft_iron_verdict, am->soft_iron_reason);
+        } else {
+          verdict(base + ".mag_soft_iron", Verdict::kNotExcited,
+                  "the sensor did not turn through enough directions for an ellipsoid fit (" +
+                      (mc ? "coverage " + fmt(mc->coverage, 2) : std::string("no ellipsoid")) +
+                      "), " +
+                      (am ? am->hard_iron_reason
+                          : std::string("and no rest to integrate the gyroscope from")) +
+                      ": magnetometer hard and soft iron not identified");
+        }
       }
     }
   }

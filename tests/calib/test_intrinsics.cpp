@@ -2,6 +2,10 @@
 // and soft iron, the Allan-variance fit recovers known noise densities and random walks, both on
 // series drawn with the simulator's sensor model (SPEC §9 values of docs/simulator.md), and the
 // whole intrinsics step recovers the simulator's true gyroscope noise from a `static` recording.
+// The attitude-aided magnetometer fit (the hand's magnetometer, which never covers the sphere)
+// recovers a known hard iron from turns of ±40° about two axes with gyroscope bias, scale errors
+// and noise, refuses one-axis turns and a still hand, and its costs pass the GradientChecker.
+#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -11,6 +15,7 @@
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/data.h"
 #include "handkin/calib/intrinsics.h"
+#include "handkin/calib/steps.h"
 #include "handkin/sim/simulator.h"
 
 namespace handkin::calib {
@@ -95,6 +100,287 @@ TEST(Magnetometer, RefusesTooFewDirections) {
   for (int i = 0; i < 2000; ++i) q.push_back(Quatd(Eigen::AngleAxisd(0.003 * i, Vec3d::UnitZ())));
   const auto raw = mag_samples(q, Mat3d::Identity(), Vec3d(3, 4, 5), 0.2, rng);
   EXPECT_FALSE(fit_magnetometer(raw).has_value());
+}
+
+// ---- Attitude-aided magnetometer fit ------------------------------------------------------------
+
+/// A hand-only recording on a 100 Hz grid: rest 3 s, turns for 24 s, rest 3 s. The orientation is
+/// R_G_imu(t) = Rz(0.7) Rx(A a(t)) Ry(B b(t)) with a, b sums of sinusoids under a smooth window;
+/// the grid gyroscope carries a residual bias, a scale/misalignment error and white noise, the
+/// accelerometer gravity plus noise, the magnetometer D R^T B + h + noise, quantised.
+struct TurnSpec {
+  double amp_x_deg = 40.0, amp_y_deg = 40.0;
+  Vec3d residual_bias_rad_s = Vec3d(3e-4, -2e-4, 2.5e-4);
+  Mat3d gyr_error = Mat3d::Zero();  ///< E: rate = (I + E) ω + b
+  Vec3d acc_bias_m_s2 = Vec3d(0.08, -0.12, 0.05);
+  double gyr_noise_rad_s = 5.2e-3;  ///< per grid sample (5.2e-4 rad/s/√Hz at 100 Hz)
+  double mag_noise_ut = 0.2;
+};
+
+Quatd turn_orientation(const TurnSpec& sp, double t) {
+  const double t0 = 3.0, t1 = 27.0, ramp = 1.5;
+  auto smooth = [](double u) {
+    u = std::clamp(u, 0.0, 1.0);
+    return u * u * u * (10 - 15 * u + 6 * u * u);
+  };
+  const double w = smooth((t - t0) / ramp) * smooth((t1 - t) / ramp);
+  const double a = w * (0.7 * std::sin(2 * M_PI * t / 5.3) + 0.3 * std::sin(2 * M_PI * t / 2.1));
+  const double b =
+      w * (0.7 * std::sin(2 * M_PI * t / 4.1 + 1.0) + 0.3 * std::sin(2 * M_PI * t / 1.7));
+  const double k = M_PI / 180.0;
+  return Quatd(Eigen::AngleAxisd(0.7, Vec3d::UnitZ())) *
+         Quatd(Eigen::AngleAxisd(sp.amp_x_deg * k * a, Vec3d::UnitX())) *
+         Quatd(Eigen::AngleAxisd(sp.amp_y_deg * k * b, Vec3d::UnitY()));
+}
+
+CalibRecording turning_hand(const TurnSpec& sp, const Mat3d& D, const Vec3d& h,
+                            std::mt19937_64& rng) {
+  const double dt = 0.01, T = 30.0;
+  const std::size_t n = static_cast<std::size_t>(T / dt);
+  CalibRecording rec;
+  rec.name = "synthetic";
+  rec.dt_s = dt;
+  rec.size = n;
+  SensorSeries& ser = rec.sensors[kHandSensor];
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Vec3d B_G(0.0, 19.1, -45.1);
+  const double eps = 1e-4;
+  auto rate = [&](double t) {
+    const Quatd a = turn_orientation(sp, t - eps), b = turn_orientation(sp, t + eps);
+    return Vec3d(quat_log<double>(a.conjugate() * b) / (2 * eps));
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = i * dt;
+    const Quatd q = turn_orientation(sp, t);
+    const Vec3d w = rate(t);
+    const Vec3d dw = (rate(t + 1e-3) - rate(t - 1e-3)) / 2e-3;
+    ser.gyr_rad_s.push_back((Mat3d::Identity() + sp.gyr_error) * w + sp.residual_bias_rad_s +
+                            sp.gyr_noise_rad_s * Vec3d(g(rng), g(rng), g(rng)));
+    ser.dgyr_rad_s2.push_back((Mat3d::Identity() + sp.gyr_error) * dw);
+    // Gravity, the hand's own acceleration (0.3 m/s² amplitude), a bias and noise.
+    const Vec3d lin = 0.3 * Vec3d(std::sin(2.3 * t), std::cos(1.7 * t), std::sin(3.1 * t + 1));
+    ser.acc_m_s2.push_back(q.conjugate() * (Vec3d(0, 0, 9.81) + lin) + sp.acc_bias_m_s2 +
+                           0.02 * Vec3d(g(rng), g(rng), g(rng)));
+    Vec3d m = D * (q.conjugate() * B_G) + h + sp.mag_noise_ut * Vec3d(g(rng), g(rng), g(rng));
+    for (int a = 0; a < 3; ++a) m[a] = 0.092 * std::round(m[a] / 0.092);
+    ser.mag_ut.push_back(m);
+    rec.raw[kHandSensor].mag.t_s.push_back(t);
+    rec.raw[kHandSensor].mag.v.push_back(m);
+  }
+  return rec;
+}
+
+TEST(MagnetometerAttitude, RecoversHardIronFromTurnsAboutTwoAxes) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    std::mt19937_64 rng(100 + seed);
+    const Mat3d D = soft_iron_matrix(rng);
+    std::normal_distribution<double> hn(0.0, 8.0), en(0.0, 0.01);
+    const Vec3d h(hn(rng), hn(rng), hn(rng));
+    TurnSpec sp;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) sp.gyr_error(i, j) = en(rng);
+    const CalibRecording rec = turning_hand(sp, D, h, rng);
+    // The ellipsoid fit refuses these directions (±40° about two axes is a patch, not a sphere).
+    const auto am = fit_magnetometer_attitude({rec}, kHandSensor, DataOptions{});
+    ASSERT_TRUE(am.has_value()) << "seed " << seed;
+    EXPECT_EQ(am->pieces, 2u);
+    // The corrected field S (raw - h) = D^-1 (D B + h_true - h) up to the scale of S, so the
+    // hard-iron error is what matters for the heading: well under 1 µT.
+    EXPECT_LT((am->hard_iron_ut - h).norm(), 1.0)
+        << "seed " << seed << ": found " << am->hard_iron_ut.transpose() << ", true "
+        << h.transpose() << ", acc sd " << am->acc_sigma_m_s2 << ", bias "
+        << am->acc_bias_m_s2.transpose();
+    EXPECT_NE(am->hard_iron_verdict, Verdict::kNotExcited) << am->hard_iron_reason;
+    // The reported sd is honest: the error within 3 sd per axis.
+    for (int a = 0; a < 3; ++a)
+      EXPECT_LT(std::abs(am->hard_iron_ut[a] - h[a]), 3.0 * am->hard_iron_sd_ut[a])
+          << "seed " << seed << " axis " << a << " sd " << am->hard_iron_sd_ut[a];
+    // The field's dip: vertical / horizontal = tan 67° (the scale of S comes from its prior).
+    EXPECT_NEAR(std::atan2(-am->field_vertical_ut, am->field_horizontal_ut) * 180 / M_PI, 67.0,
+                1.0);
+  }
+}
+
+TEST(MagnetometerAttitude, SoftIronShapeTowardTruthOrPrior) {
+  // The soft iron's shape is learnt from the turns or left to the prior toward I: never worse
+  // than I by more than the noise.
+  std::mt19937_64 rng(21);
+  const Mat3d D = soft_iron_matrix(rng);
+  const Vec3d h(6.0, -9.0, 4.0);
+  TurnSpec sp;
+  const CalibRecording rec = turning_hand(sp, D, h, rng);
+  const auto am = fit_magnetometer_attitude({rec}, kHandSensor, DataOptions{});
+  ASSERT_TRUE(am.has_value());
+  const Mat3d Dinv = D.inverse();
+  const double scale = std::cbrt(am->soft_iron.determinant() / Dinv.determinant());
+  const double err_fit = (am->soft_iron / scale - Dinv).norm();
+  const double err_identity =
+      (Mat3d::Identity() / std::cbrt(1.0 / Dinv.determinant()) - Dinv).norm();
+  EXPECT_LT(err_fit, err_identity + 0.01) << "fit " << err_fit << " identity " << err_identity;
+  EXPECT_LT((am->hard_iron_ut - h).norm(), 1.0) << am->hard_iron_ut.transpose();
+}
+
+TEST(MagnetometerAttitude, RefusesTurnsAboutOneAxis) {
+  std::mt19937_64 rng(5);
+  const Mat3d D = soft_iron_matrix(rng);
+  TurnSpec sp;
+  sp.amp_y_deg = 0.0;
+  const CalibRecording rec = turning_hand(sp, D, Vec3d(5, -3, 8), rng);
+  const auto am = fit_magnetometer_attitude({rec}, kHandSensor, DataOptions{});
+  ASSERT_TRUE(am.has_value());
+  EXPECT_EQ(am->hard_iron_verdict, Verdict::kNotExcited) << am->hard_iron_reason;
+  // The unobservable direction is the rotation axis (x).
+  EXPECT_GT(std::abs(am->hard_iron_worst_direction.x()), 0.9)
+      << am->hard_iron_worst_direction.transpose();
+  EXPECT_NE(am->hard_iron_reason.find("did not turn about enough axes"), std::string::npos);
+}
+
+TEST(MagnetometerAttitude, RefusesAStillHand) {
+  std::mt19937_64 rng(6);
+  TurnSpec sp;
+  sp.amp_x_deg = sp.amp_y_deg = 0.0;
+  const CalibRecording rec = turning_hand(sp, Mat3d::Identity(), Vec3d(5, -3, 8), rng);
+  const auto am = fit_magnetometer_attitude({rec}, kHandSensor, DataOptions{});
+  // A still hand is one long rest: one piece, no turn.
+  if (am) {
+    EXPECT_EQ(am->hard_iron_verdict, Verdict::kNotExcited) << am->hard_iron_reason;
+    EXPECT_EQ(am->soft_iron_verdict, Verdict::kNotExcited) << am->soft_iron_reason;
+  }
+  // And add_intrinsics writes no hard iron for it, with the reason.
+  HandModel m;
+  m.fit = FitReport{};
+  add_intrinsics({rec}, FitOptions{}, m);
+  EXPECT_FALSE(m.intrinsics[kHandSensor].mag_hard_iron_ut.has_value());
+  bool found = false;
+  for (const ParameterVerdict& v : m.fit->verdicts)
+    if (v.parameter == "intrinsics.hand.mag_soft_iron") {
+      found = true;
+      EXPECT_EQ(v.verdict, Verdict::kNotExcited) << v.reason;
+    }
+  EXPECT_TRUE(found);
+}
+
+TEST(MagnetometerAttitude, StrapdownJacobianMatchesAPerturbedBias) {
+  // K(t) predicts how the strapdown orientation changes with a gyroscope bias change: compare
+  // with the strapdown of the recording with the bias actually changed.
+  std::mt19937_64 rng(8);
+  TurnSpec sp;
+  sp.gyr_noise_rad_s = 0.0;
+  sp.residual_bias_rad_s.setZero();
+  CalibRecording rec = turning_hand(sp, Mat3d::Identity(), Vec3d::Zero(), rng);
+  std::vector<MagPiece> pieces;
+  std::vector<MagAttitudeSample> samples;
+  collect_mag_pieces(rec, kHandSensor, DataOptions{}, 1, pieces, samples);
+  ASSERT_EQ(pieces.size(), 2u);
+  Eigen::Matrix<double, 12, 1> theta;
+  theta << 2e-3, -1e-3, 1.5e-3, 0.01, -0.005, 0.004, 0.002, -0.01, 0.006, -0.003, 0.001, 0.008;
+  Mat3d E;
+  E << theta[3], theta[4], theta[5], theta[6], theta[7], theta[8], theta[9], theta[10], theta[11];
+  for (std::size_t i = 0; i < rec.size; ++i)
+    rec.sensors[kHandSensor].gyr_rad_s[i] =
+        (Mat3d::Identity() + E) * rec.sensors[kHandSensor].gyr_rad_s[i] + theta.head<3>();
+  std::vector<MagPiece> pieces2;
+  std::vector<MagAttitudeSample> samples2;
+  collect_mag_pieces(rec, kHandSensor, DataOptions{}, 1, pieces2, samples2);
+  ASSERT_EQ(samples2.size(), samples.size());
+  double worst = 0.0, worst_change = 0.0;
+  for (std::size_t i = 0; i < samples.size(); i += 7) {
+    // Δ' = Δ Exp(K θ) to first order (θ is the error added): compare rotation vectors.
+    const Mat3d pred =
+        samples[i].R_anchor_imu *
+        Eigen::AngleAxisd(Quatd(quat_exp<double>(samples[i].K * theta))).toRotationMatrix();
+    const Mat3d d = pred.transpose() * samples2[i].R_anchor_imu;
+    worst = std::max(worst, Eigen::AngleAxisd(d).angle());
+    worst_change = std::max(
+        worst_change,
+        Eigen::AngleAxisd(samples[i].R_anchor_imu.transpose() * samples2[i].R_anchor_imu).angle());
+  }
+  EXPECT_GT(worst_change, 0.02);          // the errors turn the strapdown by > 1°
+  EXPECT_LT(worst, 0.03 * worst_change);  // K predicts it to first order
+}
+
+TEST(MagnetometerAttitude, CostsPassTheGradientChecker) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  auto rv = [&](double s) { return Vec3d(s * n(rng), s * n(rng), s * n(rng)); };
+  MagAttitudeSample smp;
+  smp.R_anchor_imu = Quatd(quat_exp<double>(rv(0.5))).toRotationMatrix();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 12; ++j) smp.K(i, j) = 3.0 * n(rng);
+  smp.raw_ut = rv(30.0);
+  const Vec3d u = rv(1.0).normalized();
+  const Vec3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+  double s[6] = {1.02, 0.01, -0.02, 0.97, 0.015, 1.03};
+  double h[3] = {4.0, -6.0, 2.0};
+  double f[2] = {19.0, -45.0};
+  double psi[1] = {0.4};
+  double db[3] = {1e-3, -2e-3, 5e-4};
+  double e[9] = {0.01, -0.004, 0.002, 0.003, -0.01, 0.006, 0.0, 0.008, 0.005};
+  {
+    std::unique_ptr<ceres::CostFunction> cost(MagAttitudeCost::Create(smp, u, e1, e2, 0.5));
+    std::vector<const ceres::Manifold*> manifolds(6, nullptr);
+    ceres::NumericDiffOptions nd;
+    ceres::GradientChecker checker(cost.get(), &manifolds, nd);
+    ceres::GradientChecker::ProbeResults results;
+    const double* params[] = {s, h, f, psi, db, e};
+    EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << results.error_log;
+    EXPECT_LT(results.maximum_relative_error, 1e-7);
+  }
+  {
+    double ba[3] = {0.1, -0.05, 0.2};
+    std::unique_ptr<ceres::CostFunction> cost(
+        AccAttitudeCost::Create(smp.R_anchor_imu, smp.K, rv(9.81), rv(9.81), 0.3));
+    std::vector<const ceres::Manifold*> manifolds(3, nullptr);
+    ceres::NumericDiffOptions nd;
+    ceres::GradientChecker checker(cost.get(), &manifolds, nd);
+    ceres::GradientChecker::ProbeResults results;
+    const double* params[] = {db, e, ba};
+    EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << results.error_log;
+    EXPECT_LT(results.maximum_relative_error, 1e-7);
+  }
+  {
+    Eigen::Matrix<double, 6, 1> s0, sd;
+    s0 << 1, 0, 0, 1, 0, 1;
+    sd.setConstant(0.05);
+    std::unique_ptr<ceres::CostFunction> cost(BlockPrior<6>::Create(s0, sd));
+    std::vector<const ceres::Manifold*> manifolds(1, nullptr);
+    ceres::NumericDiffOptions nd;
+    ceres::GradientChecker checker(cost.get(), &manifolds, nd);
+    ceres::GradientChecker::ProbeResults results;
+    const double* params[] = {s};
+    EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << results.error_log;
+  }
+  // The residual vanishes at a consistent sample: raw = S^-1 Exp(Kθ) Δ^T m0 + h.
+  Mat3d S;
+  S << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
+  Eigen::Matrix<double, 12, 1> th;
+  th << db[0], db[1], db[2], e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[8];
+  const Vec3d m0 = f[0] * (std::cos(psi[0]) * e1 + std::sin(psi[0]) * e2) + f[1] * u;
+  const Mat3d Rk = Quatd(quat_exp<double>(Vec3d(-(smp.K * th)))).toRotationMatrix();
+  smp.raw_ut = S.inverse() * (Rk.transpose() * (smp.R_anchor_imu.transpose() * m0)) +
+               Vec3d(h[0], h[1], h[2]);
+  MagAttitudeCost c(smp, u, e1, e2, 0.5);
+  Vec3d r;
+  c(s, h, f, psi, db, e, r.data());
+  EXPECT_LT(r.norm(), 1e-9);
+}
+
+TEST(MagnetometerAttitude, SimulatedCalibrationRecoversTheHandsHardIron) {
+  // The simulator's `calibration` protocol (hand turning roll ±50°, pitch ±25°, yaw ±30°), the
+  // hand and the index only: the hand's hard iron against truth.yaml.
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = 2;
+  so.fingers = 0x2;
+  const sim::SimRecording rec = sim::simulate(so);
+  const CalibRecording cr = make_recording(rec.meta, rec.samples, "calibration");
+  const auto am = fit_magnetometer_attitude({cr}, kHandSensor, DataOptions{});
+  ASSERT_TRUE(am.has_value());
+  const ImuIntrinsics& t = rec.truth.intrinsics.at(kHandSensor);
+  ASSERT_TRUE(t.mag_hard_iron_ut.has_value());
+  EXPECT_LT((am->hard_iron_ut - *t.mag_hard_iron_ut).norm(), 1.0)
+      << "found " << am->hard_iron_ut.transpose() << ", true " << t.mag_hard_iron_ut->transpose();
+  EXPECT_NE(am->hard_iron_verdict, Verdict::kNotExcited) << am->hard_iron_reason;
 }
 
 /// White noise of density N plus a random-walk bias of density K, sampled every dt

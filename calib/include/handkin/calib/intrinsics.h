@@ -4,17 +4,29 @@
 //      corrected = S (raw - h),  |corrected| = B (constant field),
 //    S symmetric positive definite (dimensionless), h in µT, B the mean raw deviation norm (so
 //    the corrected field keeps the magnetometer's scale);
+//  - where the directions do not cover the sphere (the hand's magnetometer turns ±50° at most):
+//    the attitude-aided fit. Between rests the IMU's orientation change Δ(t) is known from its
+//    bias-corrected gyroscope (strapdown from a rest), so the field in the rest's IMU axes is
+//    constant: Δ(t) S (raw(t) - h) = m0. m0 = B_h (cos ψ e1 + sin ψ e2) + B_v u, u the rest's up
+//    (accelerometer), e1, e2 ⊥ u: the field's horizontal and vertical parts (the dip) are shared
+//    by every piece, the heading ψ is one per piece. The gyroscope's residual bias per piece and
+//    its scale/misalignment (once per IMU) enter linearised: Δ → Δ Exp(-K θ), θ = (δb, vec E),
+//    with priors; the accelerometer sees the drift's tilt (gravity fixed in the anchor's axes,
+//    with the accelerometer's bias as a parameter and the hand's own acceleration as noise);
 //  - noise densities and random walks by Allan variance of a `static` recording, with Kalibr's
 //    keys in continuous time: σ²(τ) = N²/τ + (2 ln 2/π) Bi² + K² τ/3, N the noise density
 //    (rad/s/√Hz, m/s²/√Hz), K the random walk (rad/s²/√Hz, m/s³/√Hz).
 #pragma once
 
 #include <ceres/ceres.h>
+#include <ceres/rotation.h>
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "handkin/calib/calibration.h"
+#include "handkin/calib/data.h"
 
 namespace handkin::calib {
 
@@ -55,6 +67,190 @@ struct MagCalibration {
 /// nullopt when the directions do not cover the sphere (coverage below min_coverage).
 std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw_ut,
                                                double min_coverage = 0.03);
+
+// ---- Attitude-aided magnetometer calibration ----------------------------------------------------
+
+/// Sensitivity of the strapdown orientation to the gyroscope's residual errors θ = (δb, vec E)
+/// (δb rad/s, E dimensionless, row-major), rate used = (I + E) ω_true + δb:
+///   Δ_true(t) = Δ(t) Exp(-K(t) θ),  K(t) = ∫_anchor^t Δ(t)ᵀ Δ(τ) [I | W(ω(τ))] dτ,
+/// W(ω) θ_E = E ω (right perturbation in the IMU axes at t; K(anchor) = 0).
+using StrapdownJacobian = Eigen::Matrix<double, 3, 12>;
+
+/// One magnetometer sample seen from its piece's anchor rest.
+struct MagAttitudeSample {
+  Mat3d R_anchor_imu = Mat3d::Identity();  ///< Δ(t): IMU axes at t → IMU axes at the anchor
+  StrapdownJacobian K = StrapdownJacobian::Zero();
+  Vec3d raw_ut = Vec3d::Zero();    ///< raw magnetometer reading, µT
+  Vec3d acc_m_s2 = Vec3d::Zero();  ///< accelerometer at the same instant, m/s²
+  std::size_t piece = 0;           ///< index into the pieces
+};
+
+/// A stretch of the recording integrated from one rest (the anchor).
+struct MagPiece {
+  Vec3d up = Vec3d::UnitX();  ///< unit up (mean accelerometer direction) at the anchor, IMU axes
+  /// Mean accelerometer over the anchor rest, each sample turned into the anchor's axes, m/s².
+  Vec3d rest_acc_m_s2 = Vec3d::Zero();
+  double duration_s = 0.0;
+};
+
+/* Residual of one magnetometer sample (µT / σ), 3 rows:
+ *
+ *   r = ( Δ Exp(-(K_b δb + K_E e)) S (m - h) - m0 ) / σ,
+ *   m0 = B_h (cos ψ e1 + sin ψ e2) + B_v u,
+ *
+ * S from s = (S00, S01, S02, S11, S12, S22), h the hard iron (µT), f = (B_h, B_v) the field's
+ * horizontal and vertical parts (µT, shared by all pieces), ψ the piece's heading (rad), δb the
+ * piece's residual gyroscope bias (rad/s), e = vec E the gyroscope's scale/misalignment
+ * (row-major); u, e1, e2 the piece's up and two horizontal unit vectors (e1 × e2 = u).
+ */
+struct MagAttitudeCost {
+  MagAttitudeCost(const MagAttitudeSample& s, const Vec3d& u, const Vec3d& e1, const Vec3d& e2,
+                  double sigma_ut)
+      : R_(s.R_anchor_imu), K_(s.K), m_(s.raw_ut), u_(u), e1_(e1), e2_(e2), sigma_(sigma_ut) {}
+  template <typename T>
+  bool operator()(const T* s, const T* h, const T* f, const T* psi, const T* db, const T* e,
+                  T* r) const {
+    Mat3<T> S;
+    S << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
+    const Vec3<T> v = S * (m_.cast<T>() - Eigen::Map<const Vec3<T>>(h));
+    Eigen::Matrix<T, 12, 1> th;
+    for (int i = 0; i < 3; ++i) th[i] = db[i];
+    for (int i = 0; i < 9; ++i) th[3 + i] = e[i];
+    const Vec3<T> eps = -(K_.cast<T>() * th);
+    Vec3<T> w;
+    ceres::AngleAxisRotatePoint(eps.data(), v.data(), w.data());
+    const Vec3<T> m0 =
+        f[0] * (cos(psi[0]) * e1_.cast<T>() + sin(psi[0]) * e2_.cast<T>()) + f[1] * u_.cast<T>();
+    Eigen::Map<Vec3<T>> res(r);
+    res = (R_.cast<T>() * w - m0) / T(sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const MagAttitudeSample& s, const Vec3d& u, const Vec3d& e1,
+                                     const Vec3d& e2, double sigma_ut) {
+    return new ceres::AutoDiffCostFunction<MagAttitudeCost, 3, 6, 3, 2, 1, 3, 9>(
+        new MagAttitudeCost(s, u, e1, e2, sigma_ut));
+  }
+  Mat3d R_;
+  StrapdownJacobian K_;
+  Vec3d m_, u_, e1_, e2_;
+  double sigma_;
+};
+
+/* Gravity seen by the accelerometer of one sample (m/s² / σ, 3 rows), the drift's tilt part:
+ *
+ *   r = ( Δ Exp(-(K_b δb + K_E e)) (a - b_a) - (ā - b_a) ) / σ
+ *
+ * a the sample's specific force, ā the mean over the piece's anchor rest (both IMU axes, the
+ * rest's turned into the anchor's), b_a the accelerometer bias (m/s², once per IMU). The hand's
+ * own acceleration is noise here (σ from the residuals' spread, Cauchy loss).
+ */
+struct AccAttitudeCost {
+  AccAttitudeCost(const Mat3d& R, const StrapdownJacobian& K, const Vec3d& acc,
+                  const Vec3d& rest_acc, double sigma)
+      : R_(R), K_(K), a_(acc), a0_(rest_acc), sigma_(sigma) {}
+  template <typename T>
+  bool operator()(const T* db, const T* e, const T* ba, T* r) const {
+    Eigen::Matrix<T, 12, 1> th;
+    for (int i = 0; i < 3; ++i) th[i] = db[i];
+    for (int i = 0; i < 9; ++i) th[3 + i] = e[i];
+    const Vec3<T> eps = -(K_.cast<T>() * th);
+    const Vec3<T> b = Eigen::Map<const Vec3<T>>(ba);
+    const Vec3<T> v = a_.cast<T>() - b;
+    Vec3<T> w;
+    ceres::AngleAxisRotatePoint(eps.data(), v.data(), w.data());
+    Eigen::Map<Vec3<T>> res(r);
+    res = (R_.cast<T>() * w - (a0_.cast<T>() - b)) / T(sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Mat3d& R, const StrapdownJacobian& K, const Vec3d& acc,
+                                     const Vec3d& rest_acc, double sigma) {
+    return new ceres::AutoDiffCostFunction<AccAttitudeCost, 3, 3, 9, 3>(
+        new AccAttitudeCost(R, K, acc, rest_acc, sigma));
+  }
+  Mat3d R_;
+  StrapdownJacobian K_;
+  Vec3d a_, a0_;
+  double sigma_;
+};
+
+/* Gaussian prior on a parameter block of size N:  r_i = (x_i - x0_i) / σ_i. */
+template <int N>
+struct BlockPrior {
+  BlockPrior(const Eigen::Matrix<double, N, 1>& x0, const Eigen::Matrix<double, N, 1>& sigma)
+      : x0_(x0), sigma_(sigma) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    for (int i = 0; i < N; ++i) r[i] = (x[i] - T(x0_[i])) / T(sigma_[i]);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Matrix<double, N, 1>& x0,
+                                     const Eigen::Matrix<double, N, 1>& sigma) {
+    return new ceres::AutoDiffCostFunction<BlockPrior, N, N>(new BlockPrior(x0, sigma));
+  }
+  Eigen::Matrix<double, N, 1> x0_, sigma_;
+};
+
+struct AttitudeMagOptions {
+  double sigma_ut = 0.5;               ///< first-pass residual sd, µT (re-estimated: 1.4826 MAD)
+  double robust_scale_sigma = 3.0;     ///< Cauchy scale in residual sd
+  double hard_iron_prior_ut = 50.0;    ///< weak prior on h about 0, µT (keeps it regular)
+  double soft_iron_prior = 0.05;       ///< prior sd of each entry of S about I
+  double gyr_bias_prior_rad_s = 2e-3;  ///< prior sd of a piece's residual gyroscope bias
+  double gyr_scale_prior = 0.02;       ///< prior sd of each entry of E (scale, misalignment)
+  bool fit_gyr_scale = true;           ///< false: E held at 0
+  double acc_sigma_m_s2 = 0.3;         ///< first-pass accelerometer residual sd (re-estimated)
+  double acc_bias_prior_m_s2 = 0.3;    ///< prior sd of the accelerometer bias per axis
+  bool use_accelerometer = true;       ///< false: the magnetometer alone sees the drift
+  std::size_t max_samples = 1500;      ///< magnetometer samples used per sensor (evenly spread)
+  double min_piece_s = 1.0;            ///< shorter pieces are left out
+  /// Verdicts: hard iron by the largest posterior sd (µT), the soft iron's shape (S without its
+  /// scale, which only the prior sets) by the largest posterior / prior sd.
+  double identified_sd_ut = 0.5;
+  double weak_sd_ut = 2.0;
+  double weak_ratio = 0.4;
+  double not_excited_ratio = 0.8;
+};
+
+struct AttitudeMagCalibration {
+  Vec3d hard_iron_ut = Vec3d::Zero();
+  Mat3d soft_iron = Mat3d::Identity();
+  double field_horizontal_ut = 0.0, field_vertical_ut = 0.0;  ///< B_h, B_v (up positive)
+  Vec3d hard_iron_sd_ut = Vec3d::Constant(1e9);               ///< posterior sd per axis, µT
+  Mat3d soft_iron_sd = Mat3d::Constant(1e9);                  ///< posterior sd per entry
+  /// Smallest eigenvalue of the information about h (all other parameters marginalised), 1/µT²;
+  /// 1/λ is the variance of the worst-determined direction.
+  double hard_iron_min_information = 0.0;
+  Vec3d hard_iron_worst_direction = Vec3d::UnitX();
+  /// Largest posterior / prior sd over the 5 shape directions of S (1: nothing learnt).
+  double soft_iron_shape_ratio = 1.0;
+  double sigma_ut = 0.0;        ///< residual sd used (1.4826 MAD, inflated for correlation)
+  double acc_sigma_m_s2 = 0.0;  ///< the accelerometer's, likewise
+  Vec3d acc_bias_m_s2 = Vec3d::Zero();
+  double residual_rms_ut = 0.0;  ///< unwhitened RMS of the final residuals
+  double rotation_deg = 0.0;     ///< largest rotation away from the anchor over all pieces
+  std::size_t pieces = 0, samples = 0;
+  Verdict hard_iron_verdict = Verdict::kNotExcited;
+  Verdict soft_iron_verdict = Verdict::kNotExcited;
+  std::string hard_iron_reason, soft_iron_reason;
+};
+
+/// The pieces of one recording for sensor s: one per rest (the labelled `flat` and `rest`
+/// phases and detect_rest's, merged), integrated forward to
+/// the next rest (or the end); the motion before the first rest backward from it. Appends to
+/// pieces/samples (sample.piece indexes the whole list), at most `stride`-th sample.
+void collect_mag_pieces(const CalibRecording& rec, SensorId s, const DataOptions& data,
+                        std::size_t stride, std::vector<MagPiece>& pieces,
+                        std::vector<MagAttitudeSample>& samples);
+
+/// Attitude-aided fit over the collected samples. nullopt without a piece or a sample.
+std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
+    const std::vector<MagPiece>& pieces, const std::vector<MagAttitudeSample>& samples,
+    const AttitudeMagOptions& options = {});
+
+/// Both steps for sensor s over several recordings.
+std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
+    const std::vector<CalibRecording>& recs, SensorId s, const DataOptions& data,
+    const AttitudeMagOptions& options = {});
 
 /// Overlapping Allan deviation of a uniformly sampled series at τ = m τ0 for the given cluster
 /// sizes; returns pairs (τ s, σ).

@@ -1,0 +1,201 @@
+// Accuracy study of the magnetometer intrinsics: simulated `calibration` recordings (all five
+// fingers), the intrinsics step of `handkin fit` (calib::add_intrinsics: ellipsoid fit where the
+// directions cover the sphere, the attitude-aided fit elsewhere), compared with truth.yaml (which
+// only this study reads).
+// Usage: intrinsics_study [--seeds A-B] [--disturbance] [--fixed-gyr-scale] [--detail]
+// Prints per seed and magnetometer: the ellipsoid's coverage, the hard-iron error of the
+// pipeline's choice and of the attitude-aided fit alone (with its reported sd and verdict), the
+// soft iron's shape error, and the heading error of the corrected field (angle between the
+// horizontal parts of the fitted and the true corrected field, the up from the accelerometer)
+// over the recording; then medians and worst cases, uncorrected ("before") next to fitted.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include "handkin/calib/calibration.h"
+#include "handkin/calib/data.h"
+#include "handkin/calib/intrinsics.h"
+#include "handkin/sim/simulator.h"
+
+using namespace handkin;
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+double worst(const std::vector<double>& v) {
+  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
+}
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
+}
+
+/// Shape of a soft iron: S / cbrt(det S) (the scale is a convention, not an error).
+Mat3d shape(const Mat3d& S) { return S / std::cbrt(S.determinant()); }
+
+/// Heading error (deg) of the corrected field S (m - h) against the true one, per grid sample:
+/// the angle between their parts perpendicular to the up direction (accelerometer).
+std::vector<double> heading_errors(const calib::CalibRecording& rec, SensorId s, const Mat3d& S,
+                                   const Vec3d& h, const Mat3d& S_true, const Vec3d& h_true) {
+  std::vector<double> out;
+  const calib::SensorSeries& ser = rec.sensors[s];
+  for (std::size_t n = 0; n < rec.size; n += 5) {
+    const Vec3d& m = ser.mag_ut[n];
+    if (!m.allFinite()) continue;
+    const Vec3d up = ser.acc_m_s2[n].normalized();
+    Vec3d a = S * (m - h), b = S_true * (m - h_true);
+    a -= a.dot(up) * up;
+    b -= b.dot(up) * up;
+    out.push_back(std::atan2(a.cross(b).dot(up), a.dot(b)) * kDegPerRad);
+  }
+  return out;
+}
+
+double rms(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return v.empty() ? NAN : std::sqrt(s / v.size());
+}
+
+struct Stats {
+  std::vector<double> before_ut, after_ut, attitude_ut, attitude_shape, shape_before, shape_after,
+      head_before, head_after, head_p95_after, sd_ut;
+  int within3 = 0, total3 = 0;
+};
+
+const char* verdict_name(Verdict v) {
+  return v == Verdict::kIdentified ? "identified" : v == Verdict::kWeak ? "weak" : "not_excited";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int first = 1, last = 5;
+  bool disturbance = false, detail = false;
+  calib::AttitudeMagOptions aopt;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
+      if (std::sscanf(argv[++i], "%d-%d", &first, &last) != 2) {
+        std::fprintf(stderr, "--seeds: expected A-B, found '%s'\n", argv[i]);
+        return 2;
+      }
+    } else if (!std::strcmp(argv[i], "--disturbance")) {
+      disturbance = true;
+    } else if (!std::strcmp(argv[i], "--fixed-gyr-scale")) {
+      aopt.fit_gyr_scale = false;
+    } else if (!std::strcmp(argv[i], "--detail")) {
+      detail = true;
+    } else {
+      std::fprintf(stderr,
+                   "unknown argument '%s': expected --seeds A-B, --disturbance, "
+                   "--fixed-gyr-scale, --detail\n",
+                   argv[i]);
+      return 2;
+    }
+  }
+  Stats hand, tips;
+  std::printf(
+      "| seed | sensor | coverage | pipeline | h err before / after (uT) | attitude h err "
+      "(uT) | attitude sd (uT) | verdict | S shape err before / after | heading rms "
+      "before / after (deg) |\n|---|---|--:|---|--:|--:|--:|---|--:|--:|\n");
+  for (int seed = first; seed <= last; ++seed) {
+    sim::SimOptions so;
+    so.protocol = "calibration";
+    so.seed = static_cast<std::uint64_t>(seed);
+    so.magnetic_disturbance = disturbance;
+    const sim::SimRecording rec = sim::simulate(so);
+    const calib::CalibRecording cr = calib::make_recording(rec.meta, rec.samples, "calibration");
+    HandModel m;
+    m.fit = FitReport{};
+    const std::clock_t c0 = std::clock();
+    calib::add_intrinsics({cr}, calib::FitOptions{}, m);
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    if (detail) std::printf("seed %d: intrinsics CPU %.2f s\n", seed, cpu);
+    for (SensorId s = 0; s < kNumSensors; ++s) {
+      if (!cr.has_sensor(s) || cr.sensors[s].mag_ut.empty()) continue;
+      const auto it = rec.truth.intrinsics.find(s);
+      if (it == rec.truth.intrinsics.end() || !it->second.mag_hard_iron_ut) continue;
+      const Vec3d h_t = *it->second.mag_hard_iron_ut;
+      const Mat3d S_t = it->second.mag_soft_iron.value_or(Mat3d::Identity());
+      // What the ellipsoid fit would see (as add_intrinsics samples it).
+      std::vector<Vec3d> raw;
+      const calib::RawChannel& ch = cr.raw[s].mag;
+      const std::size_t stride = std::max<std::size_t>(1, ch.v.size() / 4000);
+      for (std::size_t i = 0; i < ch.v.size(); i += stride) raw.push_back(ch.v[i]);
+      const auto ell = calib::fit_magnetometer(raw, 0.0);
+      const auto att = calib::fit_magnetometer_attitude({cr}, s, calib::DataOptions{}, aopt);
+      std::string pipeline = "none";
+      for (const ParameterVerdict& v : m.fit->verdicts)
+        if (v.parameter == "intrinsics." + sensor_name(s) + ".mag_soft_iron")
+          pipeline = v.reason.rfind("ellipsoid", 0) == 0 ? "ellipsoid" : "attitude";
+      const ImuIntrinsics& fi = m.intrinsics[s];
+      const Vec3d h_f = fi.mag_hard_iron_ut.value_or(Vec3d::Zero());
+      const Mat3d S_f = fi.mag_soft_iron.value_or(Mat3d::Identity());
+      if (!fi.mag_hard_iron_ut) pipeline = "none";
+      Stats& st = s == kHandSensor ? hand : tips;
+      st.before_ut.push_back(h_t.norm());
+      st.after_ut.push_back((h_f - h_t).norm());
+      st.shape_before.push_back((Mat3d::Identity() - shape(S_t)).norm());
+      st.shape_after.push_back((shape(S_f) - shape(S_t)).norm());
+      const auto hb = heading_errors(cr, s, Mat3d::Identity(), Vec3d::Zero(), S_t, h_t);
+      const auto ha = heading_errors(cr, s, S_f, h_f, S_t, h_t);
+      st.head_before.push_back(rms(hb));
+      st.head_after.push_back(rms(ha));
+      std::vector<double> aa;
+      for (double x : ha) aa.push_back(std::abs(x));
+      st.head_p95_after.push_back(percentile(aa, 0.95));
+      double att_err = NAN;
+      if (att) {
+        st.attitude_shape.push_back((shape(att->soft_iron) - shape(S_t)).norm());
+        att_err = (att->hard_iron_ut - h_t).norm();
+        st.attitude_ut.push_back(att_err);
+        st.sd_ut.push_back(att->hard_iron_sd_ut.norm());
+        for (int a = 0; a < 3; ++a) {
+          ++st.total3;
+          if (std::abs(att->hard_iron_ut[a] - h_t[a]) <= 3.0 * att->hard_iron_sd_ut[a])
+            ++st.within3;
+        }
+      }
+      std::printf(
+          "| %d | %s | %.3f | %s | %.2f / %.2f | %.2f | %.2f | %s / %s | %.4f / %.4f | %.2f / "
+          "%.2f |\n",
+          seed, sensor_name(s).c_str(), ell ? ell->coverage : NAN, pipeline.c_str(), h_t.norm(),
+          (h_f - h_t).norm(), att_err, att ? att->hard_iron_sd_ut.norm() : NAN,
+          att ? verdict_name(att->hard_iron_verdict) : "-",
+          att ? verdict_name(att->soft_iron_verdict) : "-", st.shape_before.back(),
+          st.shape_after.back(), st.head_before.back(), st.head_after.back());
+      if (detail && att)
+        std::printf("    attitude: h %s | S %s | sigma %.3f uT, rms %.3f, turn %.1f deg\n",
+                    att->hard_iron_reason.c_str(), att->soft_iron_reason.c_str(), att->sigma_ut,
+                    att->residual_rms_ut, att->rotation_deg);
+    }
+    std::fflush(stdout);
+  }
+  std::printf(
+      "\n| magnetometers | h err before, median / worst (uT) | h err after, median / worst "
+      "(uT) | attitude-aided alone, median / worst (uT) | attitude errors within 3 sd | "
+      "S shape err before / after (median) | heading rms before / after, median (deg) | "
+      "heading p95 after, worst (deg) | attitude-aided S shape err (median) |\n"
+      "|---|--:|--:|--:|--:|--:|--:|--:|--:|\n");
+  for (int k = 0; k < 2; ++k) {
+    const Stats& st = k == 0 ? hand : tips;
+    std::printf(
+        "| %s | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %d/%d | %.4f / %.4f | %.2f / %.2f | "
+        "%.2f | %.4f |\n",
+        k == 0 ? "hand" : "fingertips", median(st.before_ut), worst(st.before_ut),
+        median(st.after_ut), worst(st.after_ut), median(st.attitude_ut), worst(st.attitude_ut),
+        st.within3, st.total3, median(st.shape_before), median(st.shape_after),
+        median(st.head_before), median(st.head_after), worst(st.head_p95_after),
+        median(st.attitude_shape));
+  }
+  return 0;
+}
