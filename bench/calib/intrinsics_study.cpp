@@ -2,7 +2,9 @@
 // fingers), the intrinsics step of `handkin fit` (calib::add_intrinsics: ellipsoid fit where the
 // directions cover the sphere, the attitude-aided fit elsewhere), compared with truth.yaml (which
 // only this study reads).
-// Usage: intrinsics_study [--seeds A-B] [--disturbance] [--fixed-gyr-scale] [--detail]
+// Usage: intrinsics_study [--seeds A-B] [--disturbance] [--fixed-gyr-scale] [--no-accelerometer]
+//                         [--acc-window S] [--detail]
+// (the last four change the attitude-aided fit's column "attitude h err" only, not the pipeline's)
 // Prints per seed and magnetometer: the ellipsoid's coverage, the hard-iron error of the
 // pipeline's choice and of the attitude-aided fit alone (with its reported sd and verdict), the
 // soft iron's shape error, and the heading error of the corrected field (angle between the
@@ -11,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <string>
@@ -92,12 +95,16 @@ int main(int argc, char** argv) {
       disturbance = true;
     } else if (!std::strcmp(argv[i], "--fixed-gyr-scale")) {
       aopt.fit_gyr_scale = false;
+    } else if (!std::strcmp(argv[i], "--no-accelerometer")) {
+      aopt.use_accelerometer = false;
+    } else if (!std::strcmp(argv[i], "--acc-window") && i + 1 < argc) {
+      aopt.acc_window_s = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--detail")) {
       detail = true;
     } else {
       std::fprintf(stderr,
                    "unknown argument '%s': expected --seeds A-B, --disturbance, "
-                   "--fixed-gyr-scale, --detail\n",
+                   "--fixed-gyr-scale, --no-accelerometer, --acc-window S, --detail\n",
                    argv[i]);
       return 2;
     }

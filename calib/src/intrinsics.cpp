@@ -220,6 +220,7 @@ void collect_mag_pieces(const CalibRecording& rec, SensorId s, const DataOptions
       smp.raw_ut = m;
       smp.acc_m_s2 = rec.sensors[s].acc_m_s2[n];
       smp.piece = index;
+      smp.t_s = n * dt;
       samples.push_back(smp);
     }
   }
@@ -308,6 +309,28 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
     p.f[1] = bv / K;
   }
 
+  // Accelerometer windows: consecutive samples of one piece over acc_window_s.
+  struct AccWindow {
+    int piece = 0;
+    std::vector<Mat3d> R;
+    std::vector<StrapdownJacobian> K;
+    std::vector<Vec3d> a;
+  };
+  std::vector<AccWindow> windows;
+  {
+    double t_start = 0.0;
+    for (const MagAttitudeSample* m : data) {
+      const int k = used[m->piece];
+      if (windows.empty() || windows.back().piece != k || m->t_s - t_start >= opt.acc_window_s) {
+        windows.push_back(AccWindow{k, {}, {}, {}});
+        t_start = m->t_s;
+      }
+      windows.back().R.push_back(m->R_anchor_imu);
+      windows.back().K.push_back(m->K);
+      windows.back().a.push_back(m->acc_m_s2);
+    }
+  }
+
   auto build = [&](ceres::Problem& problem, double sigma, double sigma_a,
                    const std::vector<const MagAttitudeSample*>& use, bool robust) {
     for (const MagAttitudeSample* m : use) {
@@ -318,13 +341,11 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
           &p.psi[k], p.db[k].data(), p.e);
     }
     if (opt.use_accelerometer) {
-      for (const MagAttitudeSample* m : use) {
-        const int k = used[m->piece];
-        problem.AddResidualBlock(AccAttitudeCost::Create(m->R_anchor_imu, m->K, m->acc_m_s2,
-                                                         piece[k]->rest_acc_m_s2, sigma_a),
-                                 new ceres::CauchyLoss(opt.robust_scale_sigma), p.db[k].data(), p.e,
-                                 p.ba);
-      }
+      for (const AccWindow& w : windows)
+        problem.AddResidualBlock(
+            AccAttitudeCost::Create(w.R, w.K, w.a, piece[w.piece]->rest_acc_m_s2, sigma_a),
+            robust ? new ceres::CauchyLoss(opt.robust_scale_sigma) : nullptr, p.db[w.piece].data(),
+            p.e, p.ba);
       problem.AddResidualBlock(
           BlockPrior<3>::Create(Vec3d::Zero(), Vec3d::Constant(opt.acc_bias_prior_m_s2)), nullptr,
           p.ba);
@@ -369,19 +390,18 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
 
   auto acc_residuals = [&]() {
     std::vector<Vec3d> r;
-    r.reserve(data.size());
-    for (const MagAttitudeSample* m : data) {
-      const int k = used[m->piece];
-      AccAttitudeCost c(m->R_anchor_imu, m->K, m->acc_m_s2, piece[k]->rest_acc_m_s2, 1.0);
+    r.reserve(windows.size());
+    for (const AccWindow& w : windows) {
+      AccAttitudeCost c(w.R, w.K, w.a, piece[w.piece]->rest_acc_m_s2, 1.0);
       Vec3d v;
-      c(p.db[k].data(), p.e, p.ba, v.data());
+      c(p.db[w.piece].data(), p.e, p.ba, v.data());
       r.push_back(v);
     }
     return r;
   };
   // The sd of a residual series from its spread (1.4826 MAD), inflated by √τ for its
   // correlation in time (τ by batch means of 20 samples).
-  auto spread_sd = [&](const std::vector<Vec3d>& r) {
+  auto spread_sd = [&](const std::vector<Vec3d>& r, std::size_t batch) {
     std::vector<double> all;
     for (const Vec3d& v : r)
       for (int i = 0; i < 3; ++i) all.push_back(std::abs(v[i]));
@@ -390,7 +410,7 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
     for (int i = 0; i < 3; ++i) {
       std::vector<double> x;
       for (const Vec3d& v : r) x.push_back(std::clamp(v[i], -3 * spread, 3 * spread));
-      tau = std::max(tau, correlation_time(x, 20));
+      tau = std::max(tau, correlation_time(x, batch));
     }
     return spread * std::sqrt(tau);
   };
@@ -403,8 +423,8 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     if (pass == 0) {
-      sigma = spread_sd(residuals());
-      if (opt.use_accelerometer) sigma_a = spread_sd(acc_residuals());
+      sigma = spread_sd(residuals(), 20);
+      if (opt.use_accelerometer) sigma_a = std::max(0.01, spread_sd(acc_residuals(), 1));
     }
   }
 

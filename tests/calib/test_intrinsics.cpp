@@ -113,6 +113,9 @@ struct TurnSpec {
   Vec3d residual_bias_rad_s = Vec3d(3e-4, -2e-4, 2.5e-4);
   Mat3d gyr_error = Mat3d::Zero();  ///< E: rate = (I + E) ω + b
   Vec3d acc_bias_m_s2 = Vec3d(0.08, -0.12, 0.05);
+  /// Amplitude of the hand's own acceleration per axis (sinusoids of 2.7-3.7 s period), m/s²:
+  /// 0.1 is a hand turning about the wrist with some sway.
+  double acc_sway_m_s2 = 0.1;
   double gyr_noise_rad_s = 5.2e-3;  ///< per grid sample (5.2e-4 rad/s/√Hz at 100 Hz)
   double mag_noise_ut = 0.2;
 };
@@ -157,8 +160,9 @@ CalibRecording turning_hand(const TurnSpec& sp, const Mat3d& D, const Vec3d& h,
     ser.gyr_rad_s.push_back((Mat3d::Identity() + sp.gyr_error) * w + sp.residual_bias_rad_s +
                             sp.gyr_noise_rad_s * Vec3d(g(rng), g(rng), g(rng)));
     ser.dgyr_rad_s2.push_back((Mat3d::Identity() + sp.gyr_error) * dw);
-    // Gravity, the hand's own acceleration (0.3 m/s² amplitude), a bias and noise.
-    const Vec3d lin = 0.3 * Vec3d(std::sin(2.3 * t), std::cos(1.7 * t), std::sin(3.1 * t + 1));
+    // Gravity, the hand's own acceleration, a bias and noise.
+    const Vec3d lin =
+        sp.acc_sway_m_s2 * Vec3d(std::sin(2.3 * t), std::cos(1.7 * t), std::sin(3.1 * t + 1));
     ser.acc_m_s2.push_back(q.conjugate() * (Vec3d(0, 0, 9.81) + lin) + sp.acc_bias_m_s2 +
                            0.02 * Vec3d(g(rng), g(rng), g(rng)));
     Vec3d m = D * (q.conjugate() * B_G) + h + sp.mag_noise_ut * Vec3d(g(rng), g(rng), g(rng));
@@ -198,6 +202,26 @@ TEST(MagnetometerAttitude, RecoversHardIronFromTurnsAboutTwoAxes) {
     // The field's dip: vertical / horizontal = tan 67° (the scale of S comes from its prior).
     EXPECT_NEAR(std::atan2(-am->field_vertical_ut, am->field_horizontal_ut) * 180 / M_PI, 67.0,
                 1.0);
+  }
+}
+
+TEST(MagnetometerAttitude, HardIronWithinAThirdOfAMicroteslaWithoutGyroscopeScaleErrors) {
+  // Only a residual gyroscope bias (the rest estimate's error) and noise: the turns fix h well
+  // under 0.3 µT. (With the 1 % scale errors above, which the magnetometer sees only through the
+  // turns' size, it is 0.2-0.9 µT.)
+  for (std::uint64_t seed : {1u, 2u}) {
+    std::mt19937_64 rng(200 + seed);
+    const Mat3d D = soft_iron_matrix(rng);
+    std::normal_distribution<double> hn(0.0, 8.0);
+    const Vec3d h(hn(rng), hn(rng), hn(rng));
+    TurnSpec sp;
+    sp.acc_sway_m_s2 = 0.0;
+    const CalibRecording rec = turning_hand(sp, D, h, rng);
+    const auto am = fit_magnetometer_attitude({rec}, kHandSensor, DataOptions{});
+    ASSERT_TRUE(am.has_value());
+    EXPECT_LT((am->hard_iron_ut - h).norm(), 0.3)
+        << "seed " << seed << ": found " << am->hard_iron_ut.transpose() << ", true "
+        << h.transpose();
   }
 }
 
@@ -328,8 +352,9 @@ TEST(MagnetometerAttitude, CostsPassTheGradientChecker) {
   }
   {
     double ba[3] = {0.1, -0.05, 0.2};
-    std::unique_ptr<ceres::CostFunction> cost(
-        AccAttitudeCost::Create(smp.R_anchor_imu, smp.K, rv(9.81), rv(9.81), 0.3));
+    std::unique_ptr<ceres::CostFunction> cost(AccAttitudeCost::Create(
+        {smp.R_anchor_imu, Mat3d::Identity()}, {smp.K, StrapdownJacobian::Constant(0.5)},
+        {rv(9.81), rv(9.81)}, rv(9.81), 0.3));
     std::vector<const ceres::Manifold*> manifolds(3, nullptr);
     ceres::NumericDiffOptions nd;
     ceres::GradientChecker checker(cost.get(), &manifolds, nd);

@@ -23,6 +23,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "handkin/calib/calibration.h"
@@ -83,6 +84,7 @@ struct MagAttitudeSample {
   Vec3d raw_ut = Vec3d::Zero();    ///< raw magnetometer reading, µT
   Vec3d acc_m_s2 = Vec3d::Zero();  ///< accelerometer at the same instant, m/s²
   std::size_t piece = 0;           ///< index into the pieces
+  double t_s = 0.0;                ///< time on the recording's grid, s
 };
 
 /// A stretch of the recording integrated from one rest (the anchor).
@@ -136,40 +138,47 @@ struct MagAttitudeCost {
   double sigma_;
 };
 
-/* Gravity seen by the accelerometer of one sample (m/s² / σ, 3 rows), the drift's tilt part:
+/* Gravity seen by the accelerometer over a window of n samples (m/s² / σ, 3 rows), the
+ * drift's tilt part:
  *
- *   r = ( Δ Exp(-(K_b δb + K_E e)) (a - b_a) - (ā - b_a) ) / σ
+ *   r = ( (1/n) Σ_i Δ_i Exp(-(K_b,i δb + K_E,i e)) (a_i - b_a) - (ā - b_a) ) / σ
  *
- * a the sample's specific force, ā the mean over the piece's anchor rest (both IMU axes, the
+ * a_i the samples' specific force, ā the mean over the piece's anchor rest (both IMU axes, the
  * rest's turned into the anchor's), b_a the accelerometer bias (m/s², once per IMU). The hand's
- * own acceleration is noise here (σ from the residuals' spread, Cauchy loss).
+ * own acceleration averages over the window to its velocity change / window length (a hand
+ * sways, it does not fly off), which is the noise here (σ from the windows' spread).
  */
 struct AccAttitudeCost {
-  AccAttitudeCost(const Mat3d& R, const StrapdownJacobian& K, const Vec3d& acc,
+  AccAttitudeCost(std::vector<Mat3d> R, std::vector<StrapdownJacobian> K, std::vector<Vec3d> acc,
                   const Vec3d& rest_acc, double sigma)
-      : R_(R), K_(K), a_(acc), a0_(rest_acc), sigma_(sigma) {}
+      : R_(std::move(R)), K_(std::move(K)), a_(std::move(acc)), a0_(rest_acc), sigma_(sigma) {}
   template <typename T>
   bool operator()(const T* db, const T* e, const T* ba, T* r) const {
     Eigen::Matrix<T, 12, 1> th;
     for (int i = 0; i < 3; ++i) th[i] = db[i];
     for (int i = 0; i < 9; ++i) th[3 + i] = e[i];
-    const Vec3<T> eps = -(K_.cast<T>() * th);
     const Vec3<T> b = Eigen::Map<const Vec3<T>>(ba);
-    const Vec3<T> v = a_.cast<T>() - b;
-    Vec3<T> w;
-    ceres::AngleAxisRotatePoint(eps.data(), v.data(), w.data());
+    Vec3<T> sum = Vec3<T>::Zero();
+    for (std::size_t i = 0; i < R_.size(); ++i) {
+      const Vec3<T> eps = -(K_[i].cast<T>() * th);
+      const Vec3<T> v = a_[i].cast<T>() - b;
+      Vec3<T> w;
+      ceres::AngleAxisRotatePoint(eps.data(), v.data(), w.data());
+      sum += R_[i].cast<T>() * w;
+    }
     Eigen::Map<Vec3<T>> res(r);
-    res = (R_.cast<T>() * w - (a0_.cast<T>() - b)) / T(sigma_);
+    res = (sum / T(static_cast<double>(R_.size())) - (a0_.cast<T>() - b)) / T(sigma_);
     return true;
   }
-  static ceres::CostFunction* Create(const Mat3d& R, const StrapdownJacobian& K, const Vec3d& acc,
-                                     const Vec3d& rest_acc, double sigma) {
+  static ceres::CostFunction* Create(std::vector<Mat3d> R, std::vector<StrapdownJacobian> K,
+                                     std::vector<Vec3d> acc, const Vec3d& rest_acc, double sigma) {
     return new ceres::AutoDiffCostFunction<AccAttitudeCost, 3, 3, 9, 3>(
-        new AccAttitudeCost(R, K, acc, rest_acc, sigma));
+        new AccAttitudeCost(std::move(R), std::move(K), std::move(acc), rest_acc, sigma));
   }
-  Mat3d R_;
-  StrapdownJacobian K_;
-  Vec3d a_, a0_;
+  std::vector<Mat3d> R_;
+  std::vector<StrapdownJacobian> K_;
+  std::vector<Vec3d> a_;
+  Vec3d a0_;
   double sigma_;
 };
 
@@ -198,7 +207,8 @@ struct AttitudeMagOptions {
   double gyr_bias_prior_rad_s = 2e-3;  ///< prior sd of a piece's residual gyroscope bias
   double gyr_scale_prior = 0.02;       ///< prior sd of each entry of E (scale, misalignment)
   bool fit_gyr_scale = true;           ///< false: E held at 0
-  double acc_sigma_m_s2 = 0.3;         ///< first-pass accelerometer residual sd (re-estimated)
+  double acc_sigma_m_s2 = 0.1;         ///< first-pass accelerometer window sd (re-estimated)
+  double acc_window_s = 2.0;           ///< accelerometer averaging window, s
   double acc_bias_prior_m_s2 = 0.3;    ///< prior sd of the accelerometer bias per axis
   bool use_accelerometer = true;       ///< false: the magnetometer alone sees the drift
   std::size_t max_samples = 1500;      ///< magnetometer samples used per sensor (evenly spread)
