@@ -10,6 +10,9 @@
 // soft iron's shape error, and the heading error of the corrected field (angle between the
 // horizontal parts of the fitted and the true corrected field, the up from the accelerometer)
 // over the recording; then medians and worst cases, uncorrected ("before") next to fitted.
+// --heading also runs the estimator on a `flexion` recording of the same subject and glove with
+// truth.yaml, with the hand's magnetometer intrinsics replaced by the fitted ones, and without
+// them, and prints the hand heading error RMS of each.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +25,7 @@
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/data.h"
 #include "handkin/calib/intrinsics.h"
+#include "handkin/estimator/hand_estimator.h"
 #include "handkin/sim/simulator.h"
 
 using namespace handkin;
@@ -75,6 +79,38 @@ struct Stats {
   int within3 = 0, total3 = 0;
 };
 
+/// Hand heading error RMS (deg) of the estimator on a recording with a model, against the
+/// reference q_G_H: q_err = q_est q_ref⁻¹, heading 2 atan|z/w| (eval/orientation.h's definition).
+double heading_rms_deg(const sim::SimRecording& rec, const HandModel& model) {
+  HandEstimator est(model, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
+  std::vector<HandEstimate> out;
+  HandEstimate e;
+  for (const ImuSample& s : rec.samples) {
+    est.push(s);
+    while (est.pop(&e)) out.push_back(e);
+  }
+  est.finish();
+  while (est.pop(&e)) out.push_back(e);
+  const io::Table& ref = rec.reference;
+  const auto cw = ref.column("hand_qw"), cx = ref.column("hand_qx"), cy = ref.column("hand_qy"),
+             cz = ref.column("hand_qz");
+  if (!cw || !cx || !cy || !cz) return NAN;
+  std::size_t j = 0;
+  double ss = 0.0;
+  int n = 0;
+  for (const HandEstimate& h : out) {
+    while (j < ref.t_ns.size() && ref.t_ns[j] < h.t_ns) ++j;
+    if (j == ref.t_ns.size()) break;
+    if (ref.t_ns[j] != h.t_ns || !h.hand_valid) continue;
+    const Quatd q_ref(ref.data[*cw][j], ref.data[*cx][j], ref.data[*cy][j], ref.data[*cz][j]);
+    const Quatd d = h.q_G_H * q_ref.conjugate();
+    const double a = 2.0 * std::atan(std::abs(d.z() / d.w()));
+    ss += a * a;
+    ++n;
+  }
+  return n ? std::sqrt(ss / n) * kDegPerRad : NAN;
+}
+
 const char* verdict_name(Verdict v) {
   return v == Verdict::kIdentified ? "identified" : v == Verdict::kWeak ? "weak" : "not_excited";
 }
@@ -83,7 +119,8 @@ const char* verdict_name(Verdict v) {
 
 int main(int argc, char** argv) {
   int first = 1, last = 5;
-  bool disturbance = false, detail = false;
+  bool disturbance = false, detail = false, heading = false;
+  std::vector<double> head_truth, head_fitted, head_none;
   calib::AttitudeMagOptions aopt;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
@@ -99,12 +136,14 @@ int main(int argc, char** argv) {
       aopt.use_accelerometer = false;
     } else if (!std::strcmp(argv[i], "--acc-window") && i + 1 < argc) {
       aopt.acc_window_s = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--heading")) {
+      heading = true;
     } else if (!std::strcmp(argv[i], "--detail")) {
       detail = true;
     } else {
       std::fprintf(stderr,
                    "unknown argument '%s': expected --seeds A-B, --disturbance, "
-                   "--fixed-gyr-scale, --no-accelerometer, --acc-window S, --detail\n",
+                   "--fixed-gyr-scale, --no-accelerometer, --acc-window S, --heading, --detail\n",
                    argv[i]);
       return 2;
     }
@@ -185,6 +224,27 @@ int main(int argc, char** argv) {
                     att->hard_iron_reason.c_str(), att->soft_iron_reason.c_str(), att->sigma_ut,
                     att->residual_rms_ut, att->rotation_deg);
     }
+    if (heading) {
+      // The same subject and glove (the seed fixes the chips' errors) in a `flexion` recording:
+      // the estimator with truth.yaml, with the hand's magnetometer intrinsics replaced by the
+      // fitted ones, and without them.
+      sim::SimOptions fo = so;
+      fo.protocol = "flexion";
+      const sim::SimRecording flex = sim::simulate(fo);
+      HandModel fitted = flex.truth, none = flex.truth;
+      ImuIntrinsics& hi = fitted.intrinsics[kHandSensor];
+      hi.mag_hard_iron_ut = m.intrinsics[kHandSensor].mag_hard_iron_ut;
+      hi.mag_soft_iron = m.intrinsics[kHandSensor].mag_soft_iron;
+      none.intrinsics[kHandSensor].mag_hard_iron_ut.reset();
+      none.intrinsics[kHandSensor].mag_soft_iron.reset();
+      head_truth.push_back(heading_rms_deg(flex, flex.truth));
+      head_fitted.push_back(heading_rms_deg(flex, fitted));
+      head_none.push_back(heading_rms_deg(flex, none));
+      std::printf(
+          "seed %d flexion: hand heading rms truth %.2f, fitted hand intrinsics %.2f, "
+          "none %.2f deg\n",
+          seed, head_truth.back(), head_fitted.back(), head_none.back());
+    }
     std::fflush(stdout);
   }
   std::printf(
@@ -204,5 +264,12 @@ int main(int argc, char** argv) {
         median(st.head_before), median(st.head_after), worst(st.head_p95_after),
         median(st.attitude_shape));
   }
+  if (heading)
+    std::printf(
+        "\n| estimator on `flexion` | hand heading rms, median / worst (deg) |\n|---|--:|\n"
+        "| truth.yaml | %.2f / %.2f |\n| truth, hand mag intrinsics fitted | %.2f / %.2f |\n"
+        "| truth, no hand mag intrinsics | %.2f / %.2f |\n",
+        median(head_truth), worst(head_truth), median(head_fitted), worst(head_fitted),
+        median(head_none), worst(head_none));
   return 0;
 }

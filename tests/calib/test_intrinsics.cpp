@@ -206,8 +206,8 @@ TEST(MagnetometerAttitude, RecoversHardIronFromTurnsAboutTwoAxes) {
 }
 
 TEST(MagnetometerAttitude, HardIronWithinAThirdOfAMicroteslaWithoutGyroscopeScaleErrors) {
-  // Only a residual gyroscope bias (the rest estimate's error) and noise: the turns fix h well
-  // under 0.3 µT. (With the 1 % scale errors above, which the magnetometer sees only through the
+  // Only a residual gyroscope bias (the rest estimate's error) and noise: the turns fix h to
+  // within 0.3 µT. (With the 1 % scale errors above, which the magnetometer sees only through the
   // turns' size, it is 0.2-0.9 µT.)
   for (std::uint64_t seed : {1u, 2u}) {
     std::mt19937_64 rng(200 + seed);
