@@ -29,11 +29,18 @@ finger:   # one relative-orientation filter per finger and thumb (estimator/.../
   mag_dip_acc_tol_m_s2: 0.5             # the dip gate applies only when both |acc| are within this of g, m/s^2
   mag_innovation_gate: 16.3             # chi-square gate, 3 dof, 99.9 % (handkin); <= 0: off
   mag_gate_weight: 1.0                  # sigma added per uT of magnitude mismatch
+  mag_reject_with_hand: true            # skip the pair while the hand filter finds the hand magnetometer disturbed (handkin; disturbance study)
+  mag_reject_hold_s: 1.0                # ... and for this long after, s (0/1/3 s tried on the disturbance study)
   use_magnetometer: true                # false: magnetometer-free operation
   mcp_pro_sigma_deg: 10.0               # eq. 29-31, MCP no pronation (Table 1 e_gamma = 1e-5 deg makes the constraint rigid and fights the real joints; 10 deg with the motion noise, docs/estimator.md)
   ip_abd_sigma_deg: 10.0                # eq. 32, PIP/DIP/IP no abduction (Table 1 e_beta = 1e-5 deg, relaxed likewise)
   ip_pro_sigma_deg: 10.0                # eq. 32, PIP/DIP/IP no pronation
-  cmc_pro_sigma_deg: 10.0               # thumb CMC: nearly free, a loose pronation prior, deg (<= 0: off)
+  cmc_pro_sigma_deg: 0.0                # thumb CMC pronation prior, deg (<= 0: off; off: with the hand level it was nearly the only heading information of the metacarpal and its small bias on the simulated CMC turned into 10-20 deg of CMC abduction, docs/estimator.md)
+  mcp_abd_sigma_deg: 10.0               # weak prior abduction = 0 at the finger and thumb MCP (handkin; the paper leaves it free; chosen among 10/20 on simulated seeds 1-5, docs/estimator.md), deg (<= 0: off)
+  magfree_abd_sigma_deg: 10.0           # the same for a finger without a magnetometer pair (chosen among 2/5/10/20, magnetometer-free study), deg (<= 0: off)
+  rest_gyr_rad_s: 0.05                  # zero-rate update when the hand filter says rest and every finger |gyr - b| < this, rad/s (<= 0: off; the hand filter's rest_gyr_rad_s)
+  rest_min_s: 0.2                       # ... for this long, s (about the hand filter's rest_min_s)
+  rest_rate_sigma_rad_s: 0.02           # 1-sigma of one zero-rate sample, rad/s (white noise of one 200 Hz sample 0.007 rad/s, plus the motion a resting hand may still have)
   constraints_every_instant: false      # constraints at 100 Hz (the accelerometer instants); true: at 200 Hz (paper: every iteration)
   joseph_form: false                    # false: P - K S K^T symmetrised (a third of the cost); true: Joseph form
   init_angle_sigma_deg: 5.0             # initial 1-sigma of each relative rotation error, deg

@@ -4,10 +4,12 @@
 //
 //   estimator_accuracy [--seeds N] [--first-seed S] [--protocols a,b,...]
 //                      [--variant normal|magfree|disturb] [--duration-s S] [--config FILE]
-//                      [--detail] [--dump DIR] [--ideal-joints]
+//                      [--detail] [--dump DIR] [--ideal-joints] [--trace-bias]
 //
 // --detail prints, per trial, the worst joint angles of the repeatability protocols (estimated and
 // reference range), the per-cycle PIP ranges of rapid and the per-contact distances of pinch.
+// --trace-bias prints every finger's gyroscope-bias estimates every 5 s (the truth model carries
+// the simulated turn-on biases, so they should stay near zero).
 // --dump writes the estimates and the reference of each trial to DIR (CSV) for a closer look.
 //
 // Prints one line per trial with its key metric, then mean ± SD per protocol. For the `free`
@@ -100,7 +102,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> protocols = {"flexion",     "circles",     "pinch",
                                         "flat_repeat", "mold_repeat", "rapid"};
   std::string variant = "normal", config, dump;
-  bool detail = false, ideal_joints = false;
+  bool detail = false, ideal_joints = false, trace_bias = false;
   double duration_s = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -121,6 +123,8 @@ int main(int argc, char** argv) {
       ideal_joints = true;
     else if (a == "--detail")
       detail = true;
+    else if (a == "--trace-bias")
+      trace_bias = true;
     else if (a == "--dump")
       dump = next();
     else {
@@ -158,9 +162,26 @@ int main(int argc, char** argv) {
           for (std::size_t c = 0; c < v.size(); ++c) trial.est.data[c].push_back(v[c]);
         }
       };
+      std::int64_t next_trace_ns = rec.samples.front().t_ns;
       for (const auto& s : rec.samples) {
         est.push(s);
         drain();
+        if (trace_bias && s.t_ns >= next_trace_ns) {
+          // The gyroscope-bias estimates (segment axes, deg/s) of every finger: the truth model
+          // carries the turn-on biases, so anything beyond the random walk is an error.
+          next_trace_ns = s.t_ns + 5'000'000'000;
+          std::printf("    t %5.1f s bias deg/s:", (s.t_ns - rec.samples.front().t_ns) * 1e-9);
+          for (Finger f : kAllFingers) {
+            const FingerFilter* ff = est.finger_filter(f);
+            if (!ff || !ff->initialised()) continue;
+            std::printf("  %s", finger_name(f).data());
+            for (int k = 0; k < kFingerSensors; ++k) {
+              const Vec3d b = ff->state().bias_rad_s[k] * kDegPerRad;
+              std::printf(" (%+.2f %+.2f %+.2f)", b.x(), b.y(), b.z());
+            }
+          }
+          std::printf("\n");
+        }
       }
       est.finish();
       drain();

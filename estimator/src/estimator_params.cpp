@@ -52,11 +52,18 @@ std::vector<Entry> entries(EstimatorParams& p) {
   num("finger", "mag_dip_acc_tol_m_s2", &f.mag_dip_acc_tol_m_s2, R::kNonNegative);
   num("finger", "mag_innovation_gate", &f.mag_innovation_gate, R::kAny);
   num("finger", "mag_gate_weight", &f.mag_gate_weight, R::kNonNegative);
+  flag("finger", "mag_reject_with_hand", &f.mag_reject_with_hand);
+  num("finger", "mag_reject_hold_s", &f.mag_reject_hold_s, R::kNonNegative);
   flag("finger", "use_magnetometer", &f.use_magnetometer);
   num("finger", "mcp_pro_sigma_deg", &f.mcp_pro_sigma_deg, R::kPositive);
   num("finger", "ip_abd_sigma_deg", &f.ip_abd_sigma_deg, R::kPositive);
   num("finger", "ip_pro_sigma_deg", &f.ip_pro_sigma_deg, R::kPositive);
   num("finger", "cmc_pro_sigma_deg", &f.cmc_pro_sigma_deg, R::kAny);
+  num("finger", "mcp_abd_sigma_deg", &f.mcp_abd_sigma_deg, R::kAny);
+  num("finger", "magfree_abd_sigma_deg", &f.magfree_abd_sigma_deg, R::kAny);
+  num("finger", "rest_gyr_rad_s", &f.rest_gyr_rad_s, R::kAny);
+  num("finger", "rest_min_s", &f.rest_min_s, R::kNonNegative);
+  num("finger", "rest_rate_sigma_rad_s", &f.rest_rate_sigma_rad_s, R::kPositive);
   flag("finger", "constraints_every_instant", &f.constraints_every_instant);
   flag("finger", "joseph_form", &f.joseph_form);
   num("finger", "init_angle_sigma_deg", &f.init_angle_sigma_deg, R::kPositive);

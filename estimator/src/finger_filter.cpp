@@ -198,6 +198,7 @@ void FingerFilter::step(const FingerInput& in) {
   ++d.steps;
   if (d.clipped_step) ++d.clipped_steps;
   time_update_(in);
+  rest_update_(in);
   acc_updates_(in);
   mag_update_(in);
   bool any_acc = false;
@@ -431,14 +432,46 @@ void FingerFilter::acc_updates_(const FingerInput& in) {
   }
 }
 
+void FingerFilter::rest_update_(const FingerInput& in) {
+  if (p_.rest_gyr_rad_s <= 0.0) return;
+  bool still = true;
+  for (int s = 0; s < kFingerSensors; ++s) {
+    if (!in.has_gyr[s]) continue;  // the held rate was checked at its own instant
+    still &= !in.gyr_clipped[s] && (in.gyr_rad_s[s] - s_.bias_rad_s[s]).norm() < p_.rest_gyr_rad_s;
+  }
+  if (!still) {
+    s_.still_since_ns = -1;
+    return;
+  }
+  if (s_.still_since_ns < 0) s_.still_since_ns = in.t_ns;
+  if (!in.hand_at_rest || static_cast<double>(in.t_ns - s_.still_since_ns) * 1e-9 < p_.rest_min_s)
+    return;
+  // At rest every gyroscope reads its bias: y = gyr - b = db + n (four independent 3-row
+  // updates, the same as one stacked update with a block-diagonal R).
+  const Mat3d R = p_.rest_rate_sigma_rad_s * p_.rest_rate_sigma_rad_s * Mat3d::Identity();
+  bool any = false;
+  for (int s = 0; s < kFingerSensors; ++s) {
+    if (!in.has_gyr[s]) continue;
+    update_<3, 3>(Vec3d(in.gyr_rad_s[s] - s_.bias_rad_s[s]), Mat3d::Identity(), 3 * bias_block(s),
+                  R);
+    any = true;
+  }
+  if (any) ++s_.diagnostics.rest_updates;
+}
+
 void FingerFilter::mag_update_(const FingerInput& in) {
+  if (p_.use_magnetometer && in.has_mag_hand && in.has_mag_tip) s_.mag_seen = true;
   if (!p_.use_magnetometer || !in.has_mag_hand || !in.has_mag_tip) return;
   auto& d = s_.diagnostics;
   d.mag_used_step = true;
   const Vec3d& mh = in.mag_hand_ut;
   const Vec3d& md = in.mag_tip_ut;
   const double e = std::abs(mh.norm() - md.norm());
-  bool ok = e < p_.mag_gate_ut && mh.norm() > 1e-6 && md.norm() > 1e-6;
+  if (in.hand_mag_disturbed) s_.hand_mag_disturbed_ns = in.t_ns;
+  const bool hand_disturbed =
+      p_.mag_reject_with_hand && s_.hand_mag_disturbed_ns >= 0 &&
+      static_cast<double>(in.t_ns - s_.hand_mag_disturbed_ns) * 1e-9 <= p_.mag_reject_hold_s;
+  bool ok = e < p_.mag_gate_ut && mh.norm() > 1e-6 && md.norm() > 1e-6 && !hand_disturbed;
   if (ok && in.has_acc[0] && in.has_acc[3] &&
       std::abs(in.acc_m_s2[0].norm() - kGravity) < p_.mag_dip_acc_tol_m_s2 &&
       std::abs(in.acc_m_s2[3].norm() - kGravity) < p_.mag_dip_acc_tol_m_s2) {
@@ -481,15 +514,26 @@ void FingerFilter::constraint_updates_() {
   // All constraints of the finger stacked into one update (eq. 29-32): rows (joint, angle,
   // sigma). MCP-like joints (finger MCP, thumb MCP) and the thumb CMC: pronation only; the
   // interphalangeal joints (PIP, DIP, thumb IP): abduction and pronation.
-  Eigen::Matrix<double, 5, 9> H = Eigen::Matrix<double, 5, 9>::Zero();
-  Eigen::Matrix<double, 5, 1> y;
-  Eigen::Matrix<double, 5, 1> var;
+  // Abduction = 0 at the MCP of a finger and of the thumb (a weak prior; not at the thumb's
+  // CMC, whose abduction is far from the neutral in every opposition), with its own sigma when
+  // the finger has no magnetometer pair.
+  const double abd_sigma_deg =
+      (!p_.use_magnetometer || !s_.mag_seen) ? p_.magfree_abd_sigma_deg : p_.mcp_abd_sigma_deg;
+  const bool abd_prior = abd_sigma_deg > 0.0;
+  Eigen::Matrix<double, 6, 9> H = Eigen::Matrix<double, 6, 9>::Zero();
+  Eigen::Matrix<double, 6, 1> y;
+  Eigen::Matrix<double, 6, 1> var;
   int m = 0;
   for (int j = 0; j < 3; ++j) {
     Mat3d Ha;
     const Vec3d ang = joint_angle_model(g_.q_neutral[j], s_.q[j], &Ha);
     const bool ip = (j == 2) || (j == 1 && !g_.thumb);
     if (!ip) {
+      if (abd_prior && ((j == 0) != g_.thumb)) {  // finger MCP, thumb MCP (not the CMC)
+        H.block<1, 3>(m, 3 * j) = Ha.row(1);
+        y(m) = -ang(1);
+        var(m++) = std::pow(abd_sigma_deg * kRadPerDeg, 2);
+      }
       const double sigma_deg = (j == 0 && g_.thumb) ? p_.cmc_pro_sigma_deg : p_.mcp_pro_sigma_deg;
       if (sigma_deg <= 0.0) continue;
       H.block<1, 3>(m, 3 * j) = Ha.row(2);
@@ -509,6 +553,9 @@ void FingerFilter::constraint_updates_() {
                   Eigen::Matrix<double, M, M>(var.head<M>().asDiagonal()));
   };
   switch (m) {
+    case 6:
+      run(std::integral_constant<int, 6>{});
+      break;
     case 5:
       run(std::integral_constant<int, 5>{});
       break;
@@ -517,6 +564,9 @@ void FingerFilter::constraint_updates_() {
       break;
     case 3:
       run(std::integral_constant<int, 3>{});
+      break;
+    case 2:
+      run(std::integral_constant<int, 2>{});
       break;
     default:
       return;

@@ -341,6 +341,8 @@ void HandEstimator::process_instant_() {
     in.has_mag_tip = c[tip].mag;
     if (in.has_mag_hand) in.mag_hand_ut = c[kHandSensor].m;
     if (in.has_mag_tip) in.mag_tip_ut = c[tip].m;
+    in.hand_at_rest = hand_.initialised() && hand_.diagnostics().at_rest;
+    in.hand_mag_disturbed = hand_.initialised() && hand_.diagnostics().magnetic_disturbance;
     if (present) ff->step(in);
   }
 

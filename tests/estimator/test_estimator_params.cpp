@@ -58,6 +58,21 @@ TEST(EstimatorParams, UnknownMissingAndBadValuesAreErrorsWithTheirPath) {
   word.replace(p3, word.find('\n', p3) - p3, "  use_magnetometer: maybe");
   EXPECT_NE(error_of(word).find("expected true or false"), std::string::npos);
 
+  // The zero-rate update and the abduction prior are validated like the others.
+  auto with = [&](const std::string& key, const std::string& value) {
+    std::string t = good;
+    const auto at = t.find("  " + key + ": ");
+    t.replace(at, t.find('\n', at) - at, "  " + key + ": " + value);
+    return error_of(t);
+  };
+  EXPECT_NE(with("rest_rate_sigma_rad_s", "0").find("finger.rest_rate_sigma_rad_s = 0"),
+            std::string::npos);
+  EXPECT_NE(with("rest_min_s", "-1").find("finger.rest_min_s = -1"), std::string::npos);
+  EXPECT_NE(with("magfree_abd_sigma_deg", "x").find("finger.magfree_abd_sigma_deg"),
+            std::string::npos);
+  EXPECT_EQ(with("magfree_abd_sigma_deg", "0"), "");  // 0: off
+  EXPECT_EQ(with("rest_gyr_rad_s", "0"), "");         // 0: no zero-rate update
+
   EXPECT_NE(error_of("format: other\n").find("format"), std::string::npos);
   EXPECT_NE(error_of("[1, 2").find("not valid YAML"), std::string::npos);
 }

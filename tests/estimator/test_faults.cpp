@@ -189,6 +189,27 @@ const Result& free_clean() {
 
 constexpr double kSilentFrom = 12.0, kSilentTo = 15.0;  // s
 
+/// After every sensor is back at back_s (on the `free` recording): every finger valid again at
+/// once (re-initialised at the first complete instant) and, from 2 s after, every finger and the
+/// hand within a margin of the run without the fault.
+void expect_everything_recovers(const sim::SimRecording& rec, const Result& r, double back_s) {
+  for (Finger f : kAllFingers) {
+    EXPECT_EQ(finger_error(rec, r, f, back_s + 0.01, back_s + 0.03).invalid, 0) << finger_name(f);
+    const Err late = finger_error(rec, r, f, back_s + 2.0, 30.0);
+    const Err clean = finger_error(rec, free_clean(), f, back_s + 2.0, 30.0);
+    print_error((std::string(finger_name(f)) + ", from 2 s after").c_str(), late);
+    EXPECT_LT(late.joint_rms_deg, clean.joint_rms_deg + 1.0) << finger_name(f);
+    EXPECT_LT(late.tip_rms_mm, clean.tip_rms_mm + 2.0) << finger_name(f);
+  }
+  int hand_invalid = 0;
+  const double hand_late = hand_worst_deg(rec, r, back_s + 2.0, 30.0, &hand_invalid);
+  const double hand_clean = hand_worst_deg(rec, free_clean(), back_s + 2.0, 30.0);
+  std::printf("  hand worst orientation error from 2 s after: %.2f deg (no fault %.2f deg)\n",
+              hand_late, hand_clean);
+  EXPECT_EQ(hand_invalid, 0);
+  EXPECT_LT(hand_late, hand_clean + 5.0);
+}
+
 TEST(Faults, FingertipSensorSilentMidRunRecoversWithinTwoSeconds) {
   const auto& rec = free_rec();
   const Result& clean = free_clean();
@@ -330,22 +351,7 @@ TEST(Faults, HandImuSilentStopsTheRowsAndEverythingRecovers) {
     EXPECT_FALSE(t >= kSilentFrom && t < kSilentTo) << t;
   }
   std::printf("hand IMU silent %.0f-%.0f s (free, 30 s, seed 4):\n", kSilentFrom, kSilentTo);
-  for (Finger f : kAllFingers) {
-    const Err back = finger_error(rec, r, f, kSilentTo + 0.01, kSilentTo + 0.03);
-    EXPECT_EQ(back.invalid, 0) << finger_name(f);  // re-initialised at the first instant
-    const Err late = finger_error(rec, r, f, kSilentTo + 2.0, 30.0);
-    const Err clean = finger_error(rec, free_clean(), f, kSilentTo + 2.0, 30.0);
-    print_error((std::string(finger_name(f)) + ", from 2 s after").c_str(), late);
-    EXPECT_LT(late.joint_rms_deg, clean.joint_rms_deg + 1.0) << finger_name(f);
-    EXPECT_LT(late.tip_rms_mm, clean.tip_rms_mm + 2.0) << finger_name(f);
-  }
-  int hand_invalid = 0;
-  const double hand_late = hand_worst_deg(rec, r, kSilentTo + 2.0, 30.0, &hand_invalid);
-  const double hand_clean = hand_worst_deg(rec, free_clean(), kSilentTo + 2.0, 30.0);
-  std::printf("  hand worst orientation error from 2 s after: %.2f deg (no fault %.2f deg)\n",
-              hand_late, hand_clean);
-  EXPECT_EQ(hand_invalid, 0);
-  EXPECT_LT(hand_late, hand_clean + 5.0);
+  expect_everything_recovers(rec, r, kSilentTo);
 }
 
 class Gap : public ::testing::TestWithParam<double> {};
@@ -372,21 +378,7 @@ TEST_P(Gap, OfAllSensorsIsNamedAndBridgedByARestart) {
     ASSERT_TRUE(row.q_G_H.coeffs().allFinite());
     for (const auto& fe : row.fingers) ASSERT_TRUE(fe.tip_mm.allFinite());
   }
-  for (Finger f : kAllFingers) {
-    EXPECT_EQ(finger_error(rec, r, f, back_s + 0.01, back_s + 0.03).invalid, 0) << finger_name(f);
-    const Err late = finger_error(rec, r, f, back_s + 2.0, 30.0);
-    const Err clean = finger_error(rec, free_clean(), f, back_s + 2.0, 30.0);
-    print_error((std::string(finger_name(f)) + ", from 2 s after").c_str(), late);
-    EXPECT_LT(late.joint_rms_deg, clean.joint_rms_deg + 1.0) << finger_name(f);
-    EXPECT_LT(late.tip_rms_mm, clean.tip_rms_mm + 2.0) << finger_name(f);
-  }
-  int hand_invalid = 0;
-  const double hand_late = hand_worst_deg(rec, r, back_s + 2.0, 30.0, &hand_invalid);
-  const double hand_clean = hand_worst_deg(rec, free_clean(), back_s + 2.0, 30.0);
-  std::printf("  hand worst orientation error from 2 s after: %.2f deg (no fault %.2f deg)\n",
-              hand_late, hand_clean);
-  EXPECT_EQ(hand_invalid, 0);
-  EXPECT_LT(hand_late, hand_clean + 5.0);
+  expect_everything_recovers(rec, r, back_s);
 }
 
 INSTANTIATE_TEST_SUITE_P(HalfAndFiveSeconds, Gap, ::testing::Values(0.5, 5.0));

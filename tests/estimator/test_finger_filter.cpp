@@ -213,5 +213,78 @@ TEST(FingerFilter, AccDynamicWeightLowersTheGainDuringRotation) {
   EXPECT_GT(after_update(0.5, 6.0), 1.15 * after_update(0.0, 6.0));  // measured 1.25x
 }
 
+// Zero-rate update: at rest (the hand filter says so and every gyroscope of the finger is still
+// for rest_min_s) each gyroscope reads its bias, which the filter then estimates; not before
+// rest_min_s, not without the hand's rest flag, not while a segment turns.
+TEST(FingerFilter, ZeroRateUpdateEstimatesTheBiasesAtRest) {
+  const std::array<Vec3d, kFingerSensors> bias = {
+      Vec3d(0.02, -0.01, 0.005), Vec3d(-0.015, 0.03, 0.0), Vec3d(0.0, 0.01, -0.025),
+      Vec3d(0.01, 0.01, 0.01)};
+  auto run = [&](bool hand_at_rest, double turning_rad_s, double seconds) {
+    FingerFilter f(FingerGeometry{});
+    for (int i = 0; i * 0.005 <= seconds + 1e-9; ++i) {
+      FingerInput in = rest_input(static_cast<std::int64_t>(i) * 5'000'000);
+      for (int s = 0; s < kFingerSensors; ++s) in.gyr_rad_s[s] = bias[s];
+      in.gyr_rad_s[2].z() += (i / 20) % 2 ? turning_rad_s : -turning_rad_s;  // 0.1 s each way
+      in.hand_at_rest = hand_at_rest;
+      f.step(in);
+    }
+    return f;
+  };
+  const FingerFilterParams defaults;
+  EXPECT_EQ(run(true, 0.0, 0.9 * defaults.rest_min_s).diagnostics().rest_updates, 0);
+  const FingerFilter rest = run(true, 0.0, 2.0);
+  EXPECT_GT(rest.diagnostics().rest_updates, 300);
+  for (int s = 0; s < kFingerSensors; ++s) {
+    EXPECT_LT((rest.state().bias_rad_s[s] - bias[s]).norm(), 1e-3) << "sensor " << s;
+    // The variance of each bias is down from the initial (0.02 rad/s)^2 by the updates.
+    const double var = rest.state().P.block<3, 3>(9 + 3 * s, 9 + 3 * s).trace();
+    EXPECT_LT(var, 3 * 1e-6) << s;
+  }
+  EXPECT_EQ(run(false, 0.0, 2.0).diagnostics().rest_updates, 0);
+  EXPECT_EQ(run(true, 0.2, 2.0).diagnostics().rest_updates, 0);  // turning back and forth
+}
+
+// The abduction prior without magnetometers: the whole finger turns with the hand about
+// gravity (the hand's dorsal axis vertical), so no accelerometer pair sees an MCP abduction
+// error; the prior pulls it back to the neutral, and nothing else does. With a magnetometer pair
+// present magfree_abd_sigma_deg is not used: the run is the same without it, bitwise.
+TEST(FingerFilter, MagnetometerFreeAbductionPriorPullsTheMcpTowardTheNeutral) {
+  auto run = [](double sigma_deg, bool use_mag, bool mag_data) {
+    FingerFilterParams p;
+    p.mcp_abd_sigma_deg = 0.0;
+    p.magfree_abd_sigma_deg = sigma_deg;
+    p.use_magnetometer = use_mag;
+    FingerFilter f(FingerGeometry{}, p);
+    f.step(rest_input(0));
+    FingerFilterState st = f.state();
+    st.q[0] = quat_exp<double>(Vec3d(5.0 * kRadPerDeg, 0, 0));  // 5 deg of MCP abduction error
+    f.set_state(st);
+    for (int i = 1; i <= 1000; ++i) {  // 5 s, all four bodies turning at 0.5 rad/s about x
+      FingerInput in = rest_input(static_cast<std::int64_t>(i) * 5'000'000);
+      for (int s = 0; s < kFingerSensors; ++s) in.gyr_rad_s[s] = Vec3d(0.5, 0, 0);
+      in.has_mag_hand = in.has_mag_tip = mag_data;
+      in.mag_hand_ut = in.mag_tip_ut = Vec3d(40, 0, 20);  // along the turning axis: no heading
+      f.step(in);
+    }
+    return f;
+  };
+  auto mcp_abd_deg = [](const FingerFilter& f) {
+    return FingerFilter::joint_angle_model(f.geometry().q_neutral[0], f.q_parent_child()[0],
+                                           nullptr)(1) *
+           kDegPerRad;
+  };
+  const double without = mcp_abd_deg(run(0.0, false, false));
+  const double with = mcp_abd_deg(run(10.0, false, false));
+  EXPECT_GT(std::abs(without), 4.5);  // unobservable: the error stays
+  EXPECT_LT(std::abs(with), 1.0);     // measured 0.1 deg
+  // A finger without a magnetometer pair in the data gets the prior too.
+  EXPECT_LT(std::abs(mcp_abd_deg(run(10.0, true, false))), 1.0);
+  // With magnetometer pairs (mcp_abd_sigma_deg = 0 here) there is no prior.
+  const FingerFilter a = run(10.0, true, true), b = run(0.0, true, true);
+  EXPECT_EQ(a.state().P, b.state().P);
+  EXPECT_EQ(a.q_parent_child()[0].coeffs(), b.q_parent_child()[0].coeffs());
+}
+
 }  // namespace
 }  // namespace handkin

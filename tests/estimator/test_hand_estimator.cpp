@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 
 #include "handkin/estimator/hand_estimator.h"
 #include "synthetic_motion.h"
@@ -54,13 +55,23 @@ TipError tip_error(const std::vector<HandEstimate>& rows, const test::SynthTruth
   return e;
 }
 
+/// The defaults without the abduction prior at the MCP: the prior is a deliberate pull toward
+/// the neutral, so with noise-free data of abducting fingers it is the one inexact term. The
+/// exactness tests below run without it; AbductionPriorCostIsBounded measures its cost.
+EstimatorParams exact_params() {
+  EstimatorParams p;
+  p.finger.mcp_abd_sigma_deg = 0.0;
+  p.finger.magfree_abd_sigma_deg = 0.0;
+  return p;
+}
+
 TEST(HandEstimator, NoiseFreeSyntheticMotionIsTrackedAlmostExactly) {
   const HandModel model = test::synth_model();
   test::SynthOptions o;
   o.duration_s = 4.0;
   test::SynthTruth truth;
   const auto samples = test::synth_samples(model, o, &truth);
-  HandEstimator est(model, EstimatorParams{});
+  HandEstimator est(model, exact_params());
   const auto rows = run_all(est, samples);
   ASSERT_EQ(rows.size(), truth.t_ns.size());
   for (Finger f : kAllFingers) {
@@ -77,9 +88,32 @@ TEST(HandEstimator, MagnetometerFreeKeepsTracking) {
   o.magnetometers = false;
   test::SynthTruth truth;
   const auto samples = test::synth_samples(model, o, &truth);
-  HandEstimator est(model, EstimatorParams{});
+  HandEstimator est(model, exact_params());
   const auto rows = run_all(est, samples);
   for (Finger f : kAllFingers) EXPECT_LT(tip_error(rows, truth, f).rms_mm, 0.5) << finger_name(f);
+}
+
+// The abduction prior's cost where it is wrong: the noise-free synthetic fingers abduct
+// +-10 deg (thumb MCP 0) all the time, and the prior pulls toward 0. Bounded, with and without
+// magnetometers (measured 0.67-1.32 mm with, up to 2.17 mm without; < 0.5 mm without the
+// prior, tests above).
+TEST(HandEstimator, AbductionPriorCostIsBounded) {
+  const HandModel model = test::synth_model();
+  for (bool mags : {true, false}) {
+    test::SynthOptions o;
+    o.duration_s = 4.0;
+    o.magnetometers = mags;
+    test::SynthTruth truth;
+    const auto samples = test::synth_samples(model, o, &truth);
+    HandEstimator est(model, EstimatorParams{});
+    const auto rows = run_all(est, samples);
+    for (Finger f : kAllFingers) {
+      const TipError e = tip_error(rows, truth, f);
+      EXPECT_LT(e.rms_mm, 2.5) << finger_name(f) << (mags ? "" : " magnetometer-free");
+      std::printf("%s%s: tip %.2f mm RMS with the abduction prior\n", finger_name(f).data(),
+                  mags ? "" : " (no magnetometers)", e.rms_mm);
+    }
+  }
 }
 
 TEST(HandEstimator, StreamingEqualsBatch) {
@@ -175,7 +209,7 @@ TEST(HandEstimator, RecoversFromGyroscopeClipping) {
   ASSERT_GT(clipped, 50);
   RecordingInfo info;
   info.gyr_range_dps = range * kDegPerRad * 1.0001;
-  HandEstimator est(model, EstimatorParams{}, info);
+  HandEstimator est(model, exact_params(), info);
   const auto rows = run_all(est, samples);
   int flagged = 0;
   for (const auto& r : rows) flagged += r.fingers[1].gyr_clipped;
@@ -230,7 +264,7 @@ TEST_P(CovarianceForm, TracksAndKeepsCovarianceSymmetricPositive) {
   o.duration_s = 3.0;
   test::SynthTruth truth;
   const auto samples = test::synth_samples(model, o, &truth);
-  EstimatorParams p;
+  EstimatorParams p = exact_params();
   p.finger.joseph_form = GetParam();
   p.finger.constraints_every_instant = GetParam();
   HandEstimator est(model, p);

@@ -41,8 +41,14 @@
 //    normalised innovation below a chi-square bound.
 //  - joint constraints (eq. 29-32) as pseudo-measurements in the neutral-compensated frames of
 //    SPEC §2: R = R_neutral^T R_j = Rz(flex) Rx(abd) Ry(pro); MCP (and thumb MCP): pro = 0;
-//    PIP, DIP, thumb IP: abd = 0 and pro = 0; thumb CMC: pro = 0 with a loose sigma (nearly
-//    free). d(flex, abd, pro)/d dtheta = E^-1 with E the body-rate matrix of the Z-X-Y sequence.
+//    PIP, DIP, thumb IP: abd = 0 and pro = 0; thumb CMC: pro = 0 with a loose sigma (off by
+//    default). d(flex, abd, pro)/d dtheta = E^-1 with E the body-rate matrix of the Z-X-Y sequence.
+//    Also (handkin) abd = 0 at the MCP of a finger and of the thumb, a weak prior with its own
+//    sigma when the finger has no magnetometer pair (the abduction row of E^-1).
+//  - zero-rate update at rest (handkin): when the hand filter reports rest and every gyroscope
+//    of the finger has been still for rest_min_s, y = gyr_s - b_s, H = I on b_s.
+//  - the magnetometer pair is also rejected while (and mag_reject_hold_s after) the hand
+//    filter finds the hand magnetometer disturbed.
 //
 // No allocation per sample: fixed-size Eigen throughout.
 #pragma once
@@ -93,12 +99,37 @@ struct FingerFilterParams {
   /// Chi-square gate on the normalised innovation (3 dof; 16.3 = 99.9 %); <= 0: off.
   double mag_innovation_gate = 16.3;
   double mag_gate_weight = 1.0;  ///< sigma added per µT of gate error (-)
+  /// Skip the pair while the hand filter finds the hand magnetometer disturbed
+  /// (FingerInput::hand_mag_disturbed): a field that is not the reference at the hand is no
+  /// reference for the fingertip either (handkin).
+  bool mag_reject_with_hand = true;
+  /// ... and for this long after the hand filter last found it disturbed, s.
+  double mag_reject_hold_s = 1.0;
   bool use_magnetometer = true;
   // --- joint constraints (eq. 29-32), 1-sigma of the pseudo-measurement ---
   double mcp_pro_sigma_deg = 10.0;  ///< MCP (fingers and thumb) pronation
   double ip_abd_sigma_deg = 10.0;   ///< PIP, DIP, thumb IP abduction
   double ip_pro_sigma_deg = 10.0;   ///< PIP, DIP, thumb IP pronation
-  double cmc_pro_sigma_deg = 10.0;  ///< thumb CMC pronation (nearly free); <= 0: off
+  double cmc_pro_sigma_deg = 0.0;   ///< thumb CMC pronation (default off); <= 0: off
+  /// 1-sigma of a pseudo-measurement abduction = 0 (the neutral) at the MCP of a finger and of
+  /// the thumb (not at the thumb's CMC), deg; <= 0: off. With the hand near level that
+  /// abduction is a rotation about gravity, which no accelerometer pair sees; the fingertip
+  /// magnetometer sees only the sum of the headings. This weak prior (eq. 29-32 style; the
+  /// paper leaves MCP abduction free) bounds the drift that motion causes (gyroscope scale and
+  /// misalignment errors, biased constraints leaking into that direction). It applies at every
+  /// constraint update, also at rest: a finger held abducted for long is pulled toward the
+  /// neutral (handkin; docs/estimator.md).
+  double mcp_abd_sigma_deg = 10.0;
+  /// The same without a magnetometer pair (use_magnetometer false, or none seen yet for this
+  /// finger), deg; <= 0: off.
+  double magfree_abd_sigma_deg = 10.0;
+  // --- zero-rate update at rest (handkin; the paper estimates the biases from the pairs) ---
+  /// Rest of the finger: the hand filter reports rest (FingerInput::hand_at_rest) and every
+  /// gyroscope of the finger has read |gyr - b| < rest_gyr_rad_s for rest_min_s. At rest each
+  /// gyroscope reads its bias: y = gyr - b, H = I on that bias, noise rest_rate_sigma_rad_s.
+  double rest_gyr_rad_s = 0.05;         ///< rad/s; <= 0: no zero-rate update
+  double rest_min_s = 0.2;              ///< s
+  double rest_rate_sigma_rad_s = 0.02;  ///< 1-sigma of one zero-rate sample, rad/s
   /// true: the constraints at every instant (200 Hz); false: at the accelerometer instants
   /// (100 Hz), half the cost for the same steady state.
   bool constraints_every_instant = false;
@@ -147,6 +178,11 @@ struct FingerInput {
   std::array<Vec3d, kFingerSensors> acc_m_s2{};
   Vec3d mag_hand_ut = Vec3d::Zero();  ///< H axes, hard/soft iron removed
   Vec3d mag_tip_ut = Vec3d::Zero();   ///< distal segment axes
+  /// The hand filter's rest detector at this instant (HandFilter diagnostics at_rest).
+  bool hand_at_rest = false;
+  /// The hand filter found the hand magnetometer disturbed at this instant (HandFilter
+  /// diagnostics magnetic_disturbance: its norm or dip off the reference field).
+  bool hand_mag_disturbed = false;
 };
 
 /// What happened at the last step (flags) and since the start (counters).
@@ -166,6 +202,7 @@ struct FingerFilterDiagnostics {
   std::int64_t mag_accepted = 0;
   std::int64_t mag_rejected = 0;
   std::int64_t constraint_updates = 0;
+  std::int64_t rest_updates = 0;  ///< zero-rate updates (instants at rest)
   std::int64_t clipped_steps = 0;
   std::int64_t gaps = 0;  ///< steps longer than max_dt_s
 };
@@ -185,6 +222,12 @@ struct FingerFilterState {
   std::array<Vec3d, kFingerSensors> alpha_rad_s2{Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero(),
                                                  Vec3d::Zero()};
   std::array<bool, kFingerSensors> clipped_last{};
+  /// A magnetometer pair has been present at some step (the abduction prior is then off).
+  bool mag_seen = false;
+  /// Last instant at which the hand filter found the hand magnetometer disturbed (-1: never).
+  std::int64_t hand_mag_disturbed_ns = -1;
+  /// Start of the current run of instants with every finger gyroscope still (-1: moving).
+  std::int64_t still_since_ns = -1;
   FingerFilterDiagnostics diagnostics;
 };
 
@@ -230,6 +273,7 @@ class FingerFilter {
   void acc_updates_(const FingerInput& in);
   void mag_update_(const FingerInput& in);
   void constraint_updates_();
+  void rest_update_(const FingerInput& in);
   /// Kalman update with a measurement Jacobian that is zero outside the columns [c0, c0 + W).
   template <int M, int W>
   void update_(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, W>& Hb, int c0,
