@@ -3,11 +3,15 @@
 //    time per 200 Hz instant (target <= 20 us, i.e. >= 250x real time);
 //  - BM_RunEndToEnd: run_recording on a 60 s recording folder (imu.csv.gz in, CSV out), with
 //    the real-time factor as a counter (target >= 100x).
+// The environment variable HANDKIN_BENCH_CONFIG names an estimator.yaml to use instead of the
+// built-in defaults (to compare settings under the same machine load).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 
+#include "handkin/estimator/estimator_params.h"
 #include "handkin/estimator/hand_estimator.h"
 #include "handkin/io/imu_csv.h"
 #include "handkin/io/recording.h"
@@ -15,6 +19,11 @@
 
 namespace handkin {
 namespace {
+
+EstimatorParams params() {
+  const char* file = std::getenv("HANDKIN_BENCH_CONFIG");
+  return file ? read_estimator_params(file) : EstimatorParams{};
+}
 
 const sim::SimRecording& recording() {
   static const sim::SimRecording rec = [] {
@@ -30,7 +39,7 @@ const sim::SimRecording& recording() {
 void BM_FullHandStep(benchmark::State& state) {
   const auto& rec = recording();
   const auto& samples = rec.samples;
-  HandEstimator est(rec.truth, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
+  HandEstimator est(rec.truth, params(), RecordingInfo{rec.meta.gyr_range_dps});
   const std::int64_t span = samples.back().t_ns - samples.front().t_ns + 5'000'000;
   std::size_t i = 0;
   std::int64_t offset = 0;
@@ -69,7 +78,7 @@ void BM_RunEndToEnd(benchmark::State& state) {
     w.commit();
   }
   const double duration_s = (rec.samples.back().t_ns - rec.samples.front().t_ns) * 1e-9;
-  for (auto _ : state) run_recording(rec.truth, EstimatorParams{}, dir / "rec", dir / "est.csv");
+  for (auto _ : state) run_recording(rec.truth, params(), dir / "rec", dir / "est.csv");
   state.counters["x_real_time"] =
       benchmark::Counter(duration_s * state.iterations(), benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
