@@ -149,7 +149,15 @@ double correlation_time(const std::vector<double>& x, std::size_t batch) {
 }
 
 std::string vec_str(const Vec3d& v, int prec = 2) {
-  return "[" + fmt(v.x(), prec) + ", " + fmt(v.y(), prec) + ", " + fmt(v.z(), prec) + "]";
+  // Appended piece by piece: "[" + std::string&& trips GCC 12's -Wrestrict false positive.
+  std::string s = "[";
+  s += fmt(v.x(), prec);
+  s += ", ";
+  s += fmt(v.y(), prec);
+  s += ", ";
+  s += fmt(v.z(), prec);
+  s += "]";
+  return s;
 }
 
 }  // namespace
@@ -360,6 +368,10 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
     problem.AddResidualBlock(
         BlockPrior<6>::Create(s0, Eigen::Matrix<double, 6, 1>::Constant(opt.soft_iron_prior)),
         nullptr, p.s);
+    // The data fix S and m0 only up to a common factor (r is linear in both): without a tie the
+    // fit shrinks both (S at 0.2-0.4 on simulated hands, the prior outweighed by the samples).
+    // trace S = 3 holds the scale where the prior puts it; the magnitude convention is set below.
+    problem.AddResidualBlock(SoftIronTraceCost::Create(kSoftIronTraceSigma), nullptr, p.s);
     problem.AddResidualBlock(
         BlockPrior<3>::Create(Vec3d::Zero(), Vec3d::Constant(opt.hard_iron_prior_ut)), nullptr,
         p.h);
@@ -425,6 +437,26 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
     if (pass == 0) {
       sigma = spread_sd(residuals(), 20);
       if (opt.use_accelerometer) sigma_a = std::max(0.01, spread_sd(acc_residuals(), 1));
+    }
+  }
+
+  // Magnitude convention of the ellipsoid fit (fit_magnetometer): the corrected field's mean
+  // magnitude equals the mean raw deviation |m - h|, so the hand's corrected field and the
+  // fingertips' agree in magnitude for the estimator's magnetometer-pair gates.
+  {
+    Mat3d S;
+    S << p.s[0], p.s[1], p.s[2], p.s[1], p.s[3], p.s[4], p.s[2], p.s[4], p.s[5];
+    const Vec3d h(p.h[0], p.h[1], p.h[2]);
+    double raw = 0.0, corrected = 0.0;
+    for (const MagAttitudeSample* m : data) {
+      raw += (m->raw_ut - h).norm();
+      corrected += (S * (m->raw_ut - h)).norm();
+    }
+    if (corrected > 0.0) {
+      const double k = raw / corrected;
+      for (double& v : p.s) v *= k;
+      p.f[0] *= k;
+      p.f[1] *= k;
     }
   }
 

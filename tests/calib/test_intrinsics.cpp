@@ -242,6 +242,11 @@ TEST(MagnetometerAttitude, SoftIronShapeTowardTruthOrPrior) {
       (Mat3d::Identity() / std::cbrt(1.0 / Dinv.determinant()) - Dinv).norm();
   EXPECT_LT(err_fit, err_identity + 0.01) << "fit " << err_fit << " identity " << err_identity;
   EXPECT_LT((am->hard_iron_ut - h).norm(), 1.0) << am->hard_iron_ut.transpose();
+  // The data leave S's scale free (S and the field scale together): it must not collapse (an
+  // untied fit gave 0.14 here). The written scale follows the ellipsoid's convention (corrected
+  // magnitude = mean |m - h|), which differs from D⁻¹'s by D's own scale (3 % per entry here:
+  // measured 1.077).
+  EXPECT_NEAR(scale, 1.0, 0.1) << "soft-iron scale";
 }
 
 TEST(MagnetometerAttitude, RefusesTurnsAboutOneAxis) {
@@ -406,6 +411,11 @@ TEST(MagnetometerAttitude, SimulatedCalibrationRecoversTheHandsHardIron) {
   EXPECT_LT((am->hard_iron_ut - *t.mag_hard_iron_ut).norm(), 1.0)
       << "found " << am->hard_iron_ut.transpose() << ", true " << t.mag_hard_iron_ut->transpose();
   EXPECT_NE(am->hard_iron_verdict, Verdict::kNotExcited) << am->hard_iron_reason;
+  // Corrected field magnitude as the fingertips' ellipsoid fits give it (mean |m - h|), i.e.
+  // within the soft iron's few per cent of the true correction's.
+  ASSERT_TRUE(t.mag_soft_iron.has_value());
+  EXPECT_NEAR(am->soft_iron.trace() / t.mag_soft_iron->trace(), 1.0, 0.05)
+      << "fitted S " << am->soft_iron << "\ntrue S " << *t.mag_soft_iron;
 }
 
 /// White noise of density N plus a random-walk bias of density K, sampled every dt

@@ -199,6 +199,28 @@ struct BlockPrior {
   Eigen::Matrix<double, N, 1> x0_, sigma_;
 };
 
+/* Scale tie of the attitude-aided fit's soft iron (1 row):
+ *
+ *   r = (S00 + S11 + S22 - 3) / σ
+ *
+ * The magnetometer residual is unchanged when S and the field m0 are scaled together, so the
+ * scale is fixed here (σ small: a constraint, not a prior) and set afterwards by the magnitude
+ * convention of the ellipsoid fit.
+ */
+struct SoftIronTraceCost {
+  explicit SoftIronTraceCost(double sigma) : sigma_(sigma) {}
+  template <typename T>
+  bool operator()(const T* s, T* r) const {
+    r[0] = (s[0] + s[3] + s[5] - T(3.0)) / T(sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double sigma) {
+    return new ceres::AutoDiffCostFunction<SoftIronTraceCost, 1, 6>(new SoftIronTraceCost(sigma));
+  }
+  double sigma_;
+};
+inline constexpr double kSoftIronTraceSigma = 1e-4;
+
 struct AttitudeMagOptions {
   double sigma_ut = 0.5;               ///< first-pass residual sd, µT (re-estimated: 1.4826 MAD)
   double robust_scale_sigma = 3.0;     ///< Cauchy scale in residual sd
