@@ -150,18 +150,20 @@ struct FingerFilterParams {
   double max_dt_s = 0.1;
 };
 
-/// Fixed geometry of one finger (from the HandModel), mm.
+/// Fixed geometry of one finger (from the HandModel), mm. (Every Vec3d is given a value: `{}`
+/// leaves an Eigen vector uninitialised.)
 struct FingerGeometry {
   bool thumb = false;
   /// Joint centre j in the parent's frame (j = 0: the root centre in H; else the parent
   /// segment's next_centre_mm), mm.
-  std::array<Vec3d, 3> joint_in_parent_mm{};
+  std::array<Vec3d, 3> joint_in_parent_mm{Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero()};
   /// IMU origin in its own segment frame (s = 0: the hand IMU, at H's origin), mm.
-  std::array<Vec3d, kFingerSensors> p_seg_imu_mm{};
+  std::array<Vec3d, kFingerSensors> p_seg_imu_mm{Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero(),
+                                                 Vec3d::Zero()};
   std::array<Quatd, 3> q_neutral{Quatd::Identity(), Quatd::Identity(), Quatd::Identity()};
   /// Segment lengths for forward kinematics.
   Vec3d root_centre_mm = Vec3d::Zero();
-  std::array<Vec3d, 3> next_centre_mm{};
+  std::array<Vec3d, 3> next_centre_mm{Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero()};
 
   static FingerGeometry from_model(const FingerModel& finger, bool thumb);
 };
@@ -174,8 +176,10 @@ struct FingerInput {
   std::array<bool, kFingerSensors> gyr_clipped{};
   bool has_mag_hand = false;
   bool has_mag_tip = false;
-  std::array<Vec3d, kFingerSensors> gyr_rad_s{};  ///< intrinsic bias removed
-  std::array<Vec3d, kFingerSensors> acc_m_s2{};
+  std::array<Vec3d, kFingerSensors> gyr_rad_s{Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero(),
+                                              Vec3d::Zero()};  ///< intrinsic bias removed
+  std::array<Vec3d, kFingerSensors> acc_m_s2{Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero(),
+                                             Vec3d::Zero()};
   Vec3d mag_hand_ut = Vec3d::Zero();  ///< H axes, hard/soft iron removed
   Vec3d mag_tip_ut = Vec3d::Zero();   ///< distal segment axes
   /// The hand filter's rest detector at this instant (HandFilter diagnostics at_rest).
