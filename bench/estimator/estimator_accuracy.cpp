@@ -4,7 +4,7 @@
 //
 //   estimator_accuracy [--seeds N] [--first-seed S] [--protocols a,b,...]
 //                      [--variant normal|magfree|disturb] [--duration-s S] [--config FILE]
-//                      [--detail] [--dump DIR] [--ideal-joints] [--trace-bias]
+//                      [--detail] [--dump DIR] [--ideal-joints] [--no-noise] [--trace-bias]
 //
 // --detail prints, per trial, the worst joint angles of the repeatability protocols (estimated and
 // reference range), the per-cycle PIP ranges of rapid and the per-contact distances of pinch.
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> protocols = {"flexion",     "circles",     "pinch",
                                         "flat_repeat", "mold_repeat", "rapid"};
   std::string variant = "normal", config, dump;
-  bool detail = false, ideal_joints = false, trace_bias = false;
+  bool detail = false, ideal_joints = false, no_noise = false, trace_bias = false;
   double duration_s = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -121,6 +121,8 @@ int main(int argc, char** argv) {
       config = next();
     else if (a == "--ideal-joints")
       ideal_joints = true;
+    else if (a == "--no-noise")
+      no_noise = true;
     else if (a == "--detail")
       detail = true;
     else if (a == "--trace-bias")
@@ -144,6 +146,7 @@ int main(int argc, char** argv) {
       o.seed = static_cast<std::uint64_t>(seed);
       o.magnetic_disturbance = variant == "disturb";
       o.ideal_joints = ideal_joints;
+      o.sensor_errors = !no_noise;
       if (duration_s > 0) o.duration_s = duration_s;
       const sim::SimRecording rec = sim::simulate(o);
       const auto t_start = std::chrono::steady_clock::now();
