@@ -204,6 +204,9 @@ void FingerFilter::step(const FingerInput& in) {
   bool any_acc = false;
   for (int s = 0; s < kFingerSensors; ++s) any_acc |= in.has_acc[s];
   if (p_.constraints_every_instant || any_acc) constraint_updates_();
+  // The updates' P - U U^T is symmetric but for the last bits of the vectorised sums: mirror
+  // the lower triangle once per step (not after every update).
+  s_.P.triangularView<Eigen::StrictlyUpper>() = s_.P.transpose();
 }
 
 Vec3d FingerFilter::at_joint_(int s, int j, const Vec3d& f_imu, double* dyn) const {
@@ -346,11 +349,18 @@ void FingerFilter::time_update_(const FingerInput& in) {
   // Q: rate noise through G (G_j,s: Bp for s = j, Bc for s = j + 1; correlated between
   // neighbouring joints), bias random walk.
   for (int s = 0; s < kFingerSensors; ++s) {
-    // Rows of the joints that sensor s drives: j = s - 1 (as child, Bc) and j = s (parent, Bp).
-    Eigen::Matrix<double, 9, 3> Gs = Eigen::Matrix<double, 9, 3>::Zero();
-    if (s >= 1) Gs.middleRows<3>(3 * (s - 1)) = Bc[s - 1];
-    if (s <= 2) Gs.middleRows<3>(3 * s) = Bp[s];
-    Ptt.noalias() += noise_var[s] * Gs.lazyProduct(Gs.transpose());
+    // Sensor s drives the rows of joint s - 1 (as its child, Bc) and of joint s (as its parent,
+    // Bp): G_s G_s^T has the blocks Bc Bc^T, Bc Bp^T, Bp Bc^T, Bp Bp^T there and zeros elsewhere.
+    const double n = noise_var[s];
+    if (s >= 1)
+      Ptt.block<3, 3>(3 * (s - 1), 3 * (s - 1)).noalias() +=
+          n * Bc[s - 1].lazyProduct(Bc[s - 1].transpose());
+    if (s <= 2) Ptt.block<3, 3>(3 * s, 3 * s).noalias() += n * Bp[s].lazyProduct(Bp[s].transpose());
+    if (s >= 1 && s <= 2) {
+      const Mat3d X = n * Bc[s - 1].lazyProduct(Bp[s].transpose());
+      Ptt.block<3, 3>(3 * (s - 1), 3 * s) += X;
+      Ptt.block<3, 3>(3 * s, 3 * (s - 1)) += X.transpose();
+    }
   }
   P.topLeftCorner<9, 9>() = 0.5 * (Ptt + Ptt.transpose());
   P.topRightCorner<9, 12>() = A.rightCols<12>();
@@ -359,17 +369,57 @@ void FingerFilter::time_update_(const FingerInput& in) {
   P.bottomRightCorner<12, 12>().diagonal().array() += qb;
 }
 
+/// The inverse of the lower Cholesky factor of a small symmetric positive definite S (S = L L^T,
+/// returns L^-1, lower triangular). Plain loops: Eigen's solvers take their blocked, dynamic
+/// paths for a matrix right-hand side even at fixed sizes, which costs more than the update.
+/// false when S is not positive definite.
+template <int M>
+bool inverse_cholesky_factor(const Eigen::Matrix<double, M, M>& S,
+                             Eigen::Matrix<double, M, M>* Li) {
+  Eigen::Matrix<double, M, M> L = Eigen::Matrix<double, M, M>::Zero();
+  for (int c = 0; c < M; ++c) {
+    double d = S(c, c);
+    for (int k = 0; k < c; ++k) d -= L(c, k) * L(c, k);
+    if (!(d > 0.0)) return false;
+    L(c, c) = std::sqrt(d);
+    for (int r = c + 1; r < M; ++r) {
+      double v = S(r, c);
+      for (int k = 0; k < c; ++k) v -= L(r, k) * L(c, k);
+      L(r, c) = v / L(c, c);
+    }
+  }
+  Li->setZero();
+  for (int c = 0; c < M; ++c) {
+    (*Li)(c, c) = 1.0 / L(c, c);
+    for (int r = c + 1; r < M; ++r) {
+      double v = 0.0;
+      for (int k = c; k < r; ++k) v -= L(r, k) * (*Li)(k, c);
+      (*Li)(r, c) = v / L(r, r);
+    }
+  }
+  return true;
+}
+
 template <int M, int W>
 void FingerFilter::update_(const Eigen::Matrix<double, M, 1>& y,
                            const Eigen::Matrix<double, M, W>& Hb, int c0,
                            const Eigen::Matrix<double, M, M>& R) {
-  // H is zero outside the columns [c0, c0 + W): H = [0 .. Hb .. 0].
+  // H is zero outside the columns [c0, c0 + W): H = [0 .. Hb .. 0]. Every product here is
+  // small and of fixed size: lazyProduct keeps Eigen off its general (packing) matrix product.
   FingerMat& P = s_.P;
   const Eigen::Matrix<double, kFingerErrorDim, M> PHt =
       P.middleCols<W>(c0).lazyProduct(Hb.transpose());
-  const Eigen::Matrix<double, M, M> S = Hb * PHt.template middleRows<W>(c0) + R;
-  const Eigen::Matrix<double, kFingerErrorDim, M> K = PHt * S.inverse();
-  const FingerVec dx = K * y;
+  Eigen::Matrix<double, M, M> S = Hb.lazyProduct(PHt.template middleRows<W>(c0));
+  S += R;
+  // S = L L^T; U = P H^T L^-T, so K = P H^T S^-1 = U L^-1 and K S K^T = U U^T.
+  Eigen::Matrix<double, M, M> Li;
+  if (!inverse_cholesky_factor<M>(S, &Li)) {
+    ++s_.diagnostics.updates_skipped;
+    return;
+  }
+  const Eigen::Matrix<double, kFingerErrorDim, M> U = PHt.lazyProduct(Li.transpose());
+  const Eigen::Matrix<double, kFingerErrorDim, M> K = U.lazyProduct(Li);
+  const FingerVec dx = K.lazyProduct(y);
   if (p_.joseph_form) {
     // Joseph form (eq. 13 made symmetric and positive): P = (I - KH) P (I - KH)^T + K R K^T,
     // evaluated as A = (I - KH) P = P - K (PH^T)^T, then A (I - KH)^T = A - (A H^T) K^T.
@@ -377,19 +427,19 @@ void FingerFilter::update_(const Eigen::Matrix<double, M, 1>& y,
     A.noalias() -= K.lazyProduct(PHt.transpose());
     const Eigen::Matrix<double, kFingerErrorDim, M> AHt =
         A.middleCols<W>(c0).lazyProduct(Hb.transpose());
-    const Eigen::Matrix<double, kFingerErrorDim, M> KR = K * R;
+    const Eigen::Matrix<double, kFingerErrorDim, M> KR = K.lazyProduct(R);
     P = A;
     P.noalias() -= AHt.lazyProduct(K.transpose());
     P.noalias() += KR.lazyProduct(K.transpose());
+    P = 0.5 * (P + P.transpose()).eval();
   } else {
-    // Symmetric form P - K S K^T = P - K (P H^T)^T (the same for the optimal K; a third of
-    // the Joseph form's cost), made exactly symmetric below.
-    P.noalias() -= K.lazyProduct(PHt.transpose());
+    // Symmetric form P - K S K^T = P - U U^T (the same as Joseph's for the optimal K; a third
+    // of its cost); step() mirrors its lower triangle once all updates are done.
+    P.noalias() -= U.lazyProduct(U.transpose());
   }
-  P = 0.5 * (P + P.transpose()).eval();
   // Inject (eq. 15) and reset the error state.
   for (int j = 0; j < 3; ++j)
-    s_.q[j] = (s_.q[j] * quat_exp<double>(Vec3d(dx.segment<3>(3 * j)))).normalized();
+    s_.q[j] = (s_.q[j] * exp_step(Vec3d(dx.segment<3>(3 * j)))).normalized();
   for (int s = 0; s < kFingerSensors; ++s) s_.bias_rad_s[s] += dx.segment<3>(3 * bias_block(s));
 }
 
@@ -498,7 +548,7 @@ void FingerFilter::mag_update_(const FingerInput& in) {
   if (p_.mag_innovation_gate > 0.0) {
     // Innovation (Mahalanobis) gate: a field that is not the same at hand and fingertip in
     // direction (a disturbance the magnitude gate missed) does not fit the predicted heading.
-    const Mat3d S = H * s_.P.topLeftCorner<9, 9>() * H.transpose() + R;
+    const Mat3d S = H.lazyProduct(s_.P.topLeftCorner<9, 9>()).lazyProduct(H.transpose()) + R;
     const Vec3d nu = mh - h;
     if (nu.dot(S.ldlt().solve(nu)) > p_.mag_innovation_gate) {
       ++d.mag_rejected;

@@ -209,6 +209,9 @@ struct FingerFilterDiagnostics {
   std::int64_t rest_updates = 0;  ///< zero-rate updates (instants at rest)
   std::int64_t clipped_steps = 0;
   std::int64_t gaps = 0;  ///< steps longer than max_dt_s
+  /// updates skipped because their innovation covariance was not positive definite (a
+  /// covariance gone bad; none in any run so far)
+  std::int64_t updates_skipped = 0;
 };
 
 /// Everything that evolves: set_state(state()) resumes a run exactly.
