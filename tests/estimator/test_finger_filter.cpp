@@ -286,5 +286,27 @@ TEST(FingerFilter, MagnetometerFreeAbductionPriorPullsTheMcpTowardTheNeutral) {
   EXPECT_EQ(a.q_parent_child()[0].coeffs(), b.q_parent_child()[0].coeffs());
 }
 
+// A covariance gone bad (here: negative) makes S not positive definite: the update is skipped
+// and counted, the state stays finite instead of taking a gain from a meaningless inverse.
+TEST(FingerFilter, SkipsAnUpdateWhoseInnovationCovarianceIsNotPositive) {
+  FingerFilter f(FingerGeometry{});
+  f.step(rest_input(0));
+  FingerFilterState st = f.state();
+  st.P = -FingerMat::Identity();
+  f.set_state(st);
+  FingerInput in = rest_input(10'000'000);
+  in.acc_m_s2[1] = Vec3d(9.0, 3.0, 0.0);  // an innovation the update would act on
+  f.step(in);
+  EXPECT_GT(f.diagnostics().updates_skipped, 0);
+  for (const Quatd& q : f.q_parent_child()) EXPECT_TRUE(q.coeffs().allFinite());
+  for (int s = 0; s < kFingerSensors; ++s) EXPECT_TRUE(f.state().bias_rad_s[s].allFinite());
+
+  FingerFilter g(FingerGeometry{});  // and a healthy filter skips nothing
+  g.step(rest_input(0));
+  g.step(in);
+  EXPECT_EQ(g.diagnostics().updates_skipped, 0);
+  EXPECT_GT(g.diagnostics().acc_accepted, 0);
+}
+
 }  // namespace
 }  // namespace handkin
