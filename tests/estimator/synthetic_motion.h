@@ -141,8 +141,11 @@ inline std::vector<ImuSample> synth_samples(const HandModel& m, const SynthOptio
     }
     if (truth) {
       truth->t_ns.push_back(tn);
-      std::array<Vec3d, kNumFingers> tips{};
-      std::array<std::array<Quatd, 3>, kNumFingers> qs{};
+      // Given values for the fingers the model lacks too (`{}` leaves Eigen types unset).
+      std::array<Vec3d, kNumFingers> tips;
+      tips.fill(Vec3d::Zero());
+      std::array<std::array<Quatd, 3>, kNumFingers> qs;
+      for (auto& q : qs) q.fill(Quatd::Identity());
       for (Finger f : kAllFingers) {
         if (!m.has_finger(f)) continue;
         const auto ang = synth_angles(f, t, o.rate_scale);

@@ -119,7 +119,9 @@ struct HandEstimatorState {
   struct Carry {
     bool pending = false;
     std::int64_t t_lost_ns = 0;  ///< time of the filter's last step before the restart
-    std::array<Vec3d, kFingerSensors> bias_rad_s{};  ///< finger: per sensor; hand: [0]
+    /// finger: per sensor; hand: [0] (each given a value: `{}` leaves Eigen vectors unset)
+    std::array<Vec3d, kFingerSensors> bias_rad_s = {Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero(),
+                                                    Vec3d::Zero()};
     Eigen::Matrix<double, 3 * kFingerSensors, 3 * kFingerSensors> P_bias =
         Eigen::Matrix<double, 3 * kFingerSensors, 3 * kFingerSensors>::Zero();
     Vec3d p_G_m = Vec3d::Zero();  ///< hand: position
