@@ -582,7 +582,10 @@ void FingerFilter::constraint_updates_() {
       if (abd_prior && ((j == 0) != g_.thumb)) {  // finger MCP, thumb MCP (not the CMC)
         H.block<1, 3>(m, 3 * j) = Ha.row(1);
         y(m) = -ang(1);
-        var(m++) = std::pow(abd_sigma_deg * kRadPerDeg, 2);
+        var(m) = std::pow(abd_sigma_deg * kRadPerDeg, 2);
+        const double k = p_.mcp_abd_huber_deg * kRadPerDeg;
+        if (k > 0.0 && std::abs(ang(1)) > k) var(m) *= std::abs(ang(1)) / k;
+        ++m;
       }
       const double sigma_deg = (j == 0 && g_.thumb) ? p_.cmc_pro_sigma_deg : p_.mcp_pro_sigma_deg;
       if (sigma_deg <= 0.0) continue;

@@ -36,11 +36,9 @@ TEST_P(NoiseFreeSim, FingertipsTrackedBelowHalfAMillimetre) {
   o.sensor_errors = false;
   o.ideal_joints = true;
   const sim::SimRecording rec = sim::simulate(o);
-  // Without the abduction prior (a deliberate pull toward the neutral, inexact for the index's
-  // +-20 deg circles: 0.61 mm with it); the study measures it with sensor errors.
-  EstimatorParams p;
-  p.finger.mcp_abd_sigma_deg = p.finger.magfree_abd_sigma_deg = 0.0;
-  HandEstimator est(rec.truth, p, RecordingInfo{rec.meta.gyr_range_dps});
+  // The defaults, abduction prior included (a deliberate pull toward the neutral; with its
+  // Huber threshold the index's +-20 deg circles are 0.37 mm, 0.61 mm without the threshold).
+  HandEstimator est(rec.truth, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
   const auto rows = run_all(est, rec.samples);
   ASSERT_EQ(rows.size(), rec.reference.t_ns.size());
   for (Finger f : kAllFingers) {
@@ -62,7 +60,7 @@ TEST_P(NoiseFreeSim, FingertipsTrackedBelowHalfAMillimetre) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Protocols, NoiseFreeSim, ::testing::Values("flexion", "circles"));
+INSTANTIATE_TEST_SUITE_P(Protocols, NoiseFreeSim, ::testing::Values("flexion", "circles", "pinch"));
 
 // The hand IMU's magnetometer carries hard and soft iron (truth.yaml's intrinsics); the hand
 // filter must get the corrected field, or the heading is off by tens of degrees.

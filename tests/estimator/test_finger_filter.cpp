@@ -308,5 +308,35 @@ TEST(FingerFilter, SkipsAnUpdateWhoseInnovationCovarianceIsNotPositive) {
   EXPECT_GT(g.diagnostics().acc_accepted, 0);
 }
 
+// The prior's Huber threshold: a finger held at 30 deg of MCP abduction (a rotation about the
+// vertical, which the accelerometer pairs do not see) is pulled toward the neutral less than with
+// the plain prior, and a 5 deg one (inside the threshold) exactly as much.
+TEST(FingerFilter, AbductionPriorHuberThresholdPullsFarAbductionLess) {
+  // One constraint update from a held abduction with the rotation covariance at (2 deg)^2:
+  // the pull is a0 P / (P + var), var = sigma^2 (plain) or sigma^2 |a0| / k (Huber).
+  auto pull = [](double start_deg, double huber_deg) {
+    FingerFilterParams p;
+    p.use_magnetometer = false;
+    p.magfree_abd_sigma_deg = 10.0;
+    p.mcp_abd_huber_deg = huber_deg;
+    FingerFilter f(FingerGeometry{}, p);
+    f.step(rest_input(0));
+    FingerFilterState st = f.state();
+    st.q[0] = quat_exp<double>(Vec3d(start_deg * kRadPerDeg, 0, 0));
+    st.P.topLeftCorner<9, 9>() =
+        std::pow(2.0 * kRadPerDeg, 2) * Eigen::Matrix<double, 9, 9>::Identity();
+    f.set_state(st);
+    f.step(rest_input(5'000'000));
+    return start_deg - FingerFilter::joint_angle_model(f.geometry().q_neutral[0],
+                                                       f.q_parent_child()[0], nullptr)(1) *
+                           kDegPerRad;
+  };
+  const double plain = pull(30.0, 0.0), huber = pull(30.0, 10.0);
+  EXPECT_NEAR(plain, 30.0 * 4.0 / 104.0, 0.15);       // 1.15 deg
+  EXPECT_NEAR(huber, 30.0 * 4.0 / 304.0, 0.15);       // 0.39 deg: var x 3 at 30 deg, k = 10 deg
+  EXPECT_GT(huber, 0.0);                              // still toward the neutral
+  EXPECT_DOUBLE_EQ(pull(5.0, 10.0), pull(5.0, 0.0));  // inside the threshold: the same prior
+}
+
 }  // namespace
 }  // namespace handkin

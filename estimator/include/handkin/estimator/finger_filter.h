@@ -123,6 +123,11 @@ struct FingerFilterParams {
   /// The same without a magnetometer pair (use_magnetometer false, or none seen yet for this
   /// finger), deg; <= 0: off.
   double magfree_abd_sigma_deg = 10.0;
+  /// Huber threshold of that prior, deg; <= 0: off. Beyond it the prior's variance grows as
+  /// sigma^2 |abd| / k (the iteratively reweighted form of a Huber loss), so a finger truly
+  /// abducted far from the neutral (the index's +-20 deg circles) is pulled less, while the
+  /// drift it is there for (a few degrees) sees the full prior.
+  double mcp_abd_huber_deg = 10.0;
   // --- zero-rate update at rest (handkin; the paper estimates the biases from the pairs) ---
   /// Rest of the finger: the hand filter reports rest (FingerInput::hand_at_rest) and every
   /// gyroscope of the finger has read |gyr - b| < rest_gyr_rad_s for rest_min_s. At rest each
