@@ -23,6 +23,7 @@ finger:   # one relative-orientation filter per finger and thumb (estimator/.../
   acc_gate_weight: 1.0                  # sigma added per m/s^2 of magnitude mismatch (eq. 27 "covariance scales with the error")
   acc_lever_arm: true                   # move both specific forces to the joint centre (tangential + centripetal terms)
   acc_dynamic_weight: 1.0               # sigma added per m/s^2 of the removed lever-arm acceleration (handkin; chosen among 0/0.3/1 on simulated rapid, docs/estimator.md)
+  acc_direction_sigma_rad: 0.0175       # direction error of each accelerometer (misalignment, scale; fixed, so no average removes it): adds 2 (sigma |f|)^2 per axis to a pair (handkin; chosen among 0/0.0087/0.0175/0.035 on seeds 1-5, docs/estimator.md), rad
   mag_noise_ut: 0.5                     # 1-sigma of one magnetometer sample, uT (Table 1's 1e-3 "mG" is not a plausible HMC5983 noise; ~0.2-0.5 uT is)
   mag_gate_ut: 2.0                      # eq. 27 epsilon_a for the magnetometer pair, uT
   mag_dip_gate_deg: 5.0                 # max difference of the dip angles at hand and fingertip, deg (handkin)

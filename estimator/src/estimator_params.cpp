@@ -45,6 +45,7 @@ std::vector<Entry> entries(EstimatorParams& p) {
   num("finger", "acc_gyr_gate_rad_s", &f.acc_gyr_gate_rad_s, R::kPositive);
   num("finger", "acc_gate_weight", &f.acc_gate_weight, R::kNonNegative);
   flag("finger", "acc_lever_arm", &f.acc_lever_arm);
+  num("finger", "acc_direction_sigma_rad", &f.acc_direction_sigma_rad, R::kNonNegative);
   num("finger", "acc_dynamic_weight", &f.acc_dynamic_weight, R::kNonNegative);
   num("finger", "mag_noise_ut", &f.mag_noise_ut, R::kPositive);
   num("finger", "mag_gate_ut", &f.mag_gate_ut, R::kPositive);

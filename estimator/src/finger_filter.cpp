@@ -475,7 +475,8 @@ void FingerFilter::acc_updates_(const FingerInput& in) {
     const Vec3d h = acc_pair_model(s_.q[j], fc, &Hj);
     const double ke = p_.acc_gate_weight * e;
     const double kd = p_.acc_dynamic_weight * (dyn_p + dyn_c);
-    const Mat3d R = (var0 + ke * ke + kd * kd) * Mat3d::Identity();
+    const double kt = p_.acc_direction_sigma_rad * fc.norm();
+    const Mat3d R = (var0 + ke * ke + kd * kd + 2.0 * kt * kt) * Mat3d::Identity();
     update_<3, 3>(fp - h, Hj, 3 * j, R);
     ++d.acc_accepted;
     ++d.acc_accepted_step;

@@ -338,5 +338,30 @@ TEST(FingerFilter, AbductionPriorHuberThresholdPullsFarAbductionLess) {
   EXPECT_DOUBLE_EQ(pull(5.0, 10.0), pull(5.0, 0.0));  // inside the threshold: the same prior
 }
 
+// acc_direction_sigma: each pair's noise grows by 2 (sigma |f|)^2 per axis (a fixed direction
+// error of each accelerometer), so an update at rest reduces the tilt covariance less.
+TEST(FingerFilter, AccDirectionSigmaLowersTheGainOfThePairs) {
+  auto after_update = [](double sigma) {
+    FingerFilterParams p;
+    p.acc_direction_sigma_rad = sigma;
+    p.mcp_pro_sigma_deg = p.ip_abd_sigma_deg = p.ip_pro_sigma_deg = 1e3;  // constraints ~off
+    p.mcp_abd_sigma_deg = p.magfree_abd_sigma_deg = 0.0;
+    FingerFilter f(FingerGeometry{}, p);
+    f.step(rest_input(0));
+    f.step(rest_input(5'000'000));
+    // The tilt axes the pair sees (gravity is along x here): y and z of the MCP's rotation.
+    return f.state().P(1, 1) + f.state().P(2, 2);
+  };
+  const double white = after_update(0.0), with = after_update(0.0175);
+  // R goes from 2 e_a^2 to 2 e_a^2 + 2 (0.0175 |g|)^2 per axis; with a prior far wider than R
+  // the tilt variance after the update scales with R: x 19.4 (measured 18.0; the neighbouring
+  // joints' pairs share a little of it).
+  const double e_a = FingerFilterParams{}.acc_noise_m_s2, kt = 0.0175 * 9.81;
+  const double expected = 1.0 + (kt * kt) / (e_a * e_a);
+  EXPECT_GT(with / white, 0.8 * expected);
+  EXPECT_LT(with / white, 1.2 * expected);
+  EXPECT_EQ(after_update(0.0), white);
+}
+
 }  // namespace
 }  // namespace handkin

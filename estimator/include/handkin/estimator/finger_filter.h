@@ -89,6 +89,16 @@ struct FingerFilterParams {
   /// angular acceleration (a difference of gyroscope samples), the gyroscope's errors in w^2 r
   /// and the lever arms' errors. 0: off (handkin; the paper has no such term).
   double acc_dynamic_weight = 1.0;
+  /// Direction error of each accelerometer, rad (1-sigma per axis): its axis misalignment and
+  /// its scale errors tilt the measured specific force against the IMU's (the gyroscope's) axes
+  /// by a fixed angle that no average over samples removes. Each pair's noise gets
+  /// 2 (sigma |f_c|)^2 per axis, so the pairs do not overrule the joint constraints on a relative
+  /// tilt of that size. At rest with the magnetometer pair, that tilt is the one component that
+  /// resolves the rotation about the magnetic field (about 23 deg from gravity at 67 deg dip),
+  /// which an over-trusted pair turned into degrees of heading error along the finger. 0: off
+  /// (handkin; chosen among 0 / 0.0087 / 0.0175 / 0.035 on simulated seeds 1-5,
+  /// docs/estimator.md).
+  double acc_direction_sigma_rad = 0.0175;
   // --- magnetometer pair (eq. 24, 26, 27) ---
   double mag_noise_ut = 0.5;      ///< 1-sigma of one magnetometer sample, µT
   double mag_gate_ut = 2.0;       ///< eq. 27 for the field: max ||m_H| - |m_D||, µT
