@@ -10,28 +10,25 @@
 // Prints a Markdown table per method (medians and worst cases) and the share of errors within
 // three reported standard deviations, plus the fit time per subject on one core.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "handkin/calib/calibration.h"
 #include "handkin/sim/simulator.h"
+#include "study_stats.h"
 
 using namespace handkin;
 
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-double worst(const std::vector<double>& v) {
-  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
-}
+using bench::median;
+using bench::worst;
 
 struct Errors {
   std::vector<double> q_deg, len_pm_mm, len_tip_mm, root_mm, p_imu_mm, neutral_deg, time_s;
@@ -39,7 +36,26 @@ struct Errors {
   /// leaving it uncorrected).
   std::vector<double> acc_bias, acc_bias_none;
   int within = 0, total = 0;
+  /// Per parameter group and axis (rotations: right-perturbation axes, i.e. the IMU's for
+  /// q_seg_imu; vectors: the model's axes): errors within 3 reported sd, and the ratio
+  /// |error| / sd of each.
+  struct Group {
+    std::array<int, 3> within{}, total{};
+    std::vector<double> ratio;
+  };
+  std::map<std::string, Group> groups;
 };
+
+/// Group names in print order.
+const char* const kGroups[] = {"hand q_seg_imu",
+                               "q_seg_imu proximal",
+                               "q_seg_imu medial",
+                               "q_seg_imu distal",
+                               "p_seg_imu",
+                               "root_centre",
+                               "length (next_centre, prox/med)",
+                               "fingertip (next_centre y)",
+                               "q_neutral"};
 
 bool g_detail = false;
 
@@ -68,10 +84,25 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
         quat_log<double>(fit.hand_q_seg_imu * truth.hand_q_seg_imu.conjugate()) * kDegPerRad;
     std::printf("  hand q %.2f [%6.2f %6.2f %6.2f]\n", e.q_deg.back(), d[0], d[1], d[2]);
   }
+  // The headline figure counts root centres, q_seg_imu and p_seg_imu (as since ace6028); the
+  // groups count every reported sd.
+  auto group3 = [&](const std::string& g, const Vec3d& err, const Vec3d& sd, int first = 0,
+                    int last = 2) {
+    Errors::Group& gr = e.groups[g];
+    for (int c = first; c <= last; ++c) {
+      ++gr.total[c];
+      if (std::abs(err[c]) <= 3.0 * sd[c]) ++gr.within[c];
+      gr.ratio.push_back(sd[c] > 0 ? std::abs(err[c]) / sd[c] : INFINITY);
+    }
+  };
   auto count3 = [&](double err, double sd) {
     ++e.total;
     if (err <= 3.0 * sd) ++e.within;
   };
+  if (fit.uncertainty && fit.uncertainty->hand_q_seg_imu_deg)
+    group3("hand q_seg_imu",
+           quat_log<double>(truth.hand_q_seg_imu.conjugate() * fit.hand_q_seg_imu) * kDegPerRad,
+           *fit.uncertainty->hand_q_seg_imu_deg);
   for (Finger f : kAllFingers) {
     if (!fit.has_finger(f) || !truth.has_finger(f)) continue;
     const FingerModel &a = fit.finger(f), &b = truth.finger(f);
@@ -84,6 +115,7 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
         fit.uncertainty ? &*fit.uncertainty->fingers[static_cast<int>(f)] : nullptr;
     if (fu && fu->root_centre_mm)
       for (int c = 0; c < 3; ++c) count3(std::abs(dr[c]), (*fu->root_centre_mm)[c]);
+    if (fu && fu->root_centre_mm) group3("root_centre", dr, *fu->root_centre_mm);
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const SegmentModel &sa = a.segments[k], &sb = b.segments[k];
       const double dq = angle_between(sa.q_seg_imu, sb.q_seg_imu) * kDegPerRad;
@@ -113,7 +145,22 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
         const Vec3d d = quat_log<double>(sb.q_seg_imu.conjugate() * sa.q_seg_imu) * kDegPerRad;
         for (int c = 0; c < 3; ++c) count3(std::abs(d[c]), (*fu->segments[k].q_seg_imu_deg)[c]);
         for (int c = 0; c < 3; ++c) count3(std::abs(dp[c]), (*fu->segments[k].p_seg_imu_mm)[c]);
+        group3(k == 0 ? "q_seg_imu proximal" : (k == 1 ? "q_seg_imu medial" : "q_seg_imu distal"),
+               d, *fu->segments[k].q_seg_imu_deg);
+        group3("p_seg_imu", dp, *fu->segments[k].p_seg_imu_mm);
       }
+      if (fu && fu->segments[k].next_centre_mm) {
+        const Vec3d dn = sa.next_centre_mm - sb.next_centre_mm;
+        if (k < 2)
+          group3("length (next_centre, prox/med)", dn, *fu->segments[k].next_centre_mm);
+        else
+          group3("fingertip (next_centre y)", dn, *fu->segments[k].next_centre_mm, 1, 1);
+      }
+      if (fu && fu->joints_q_neutral_deg[k])
+        group3("q_neutral",
+               quat_log<double>(b.joints[k].q_neutral.conjugate() * a.joints[k].q_neutral) *
+                   kDegPerRad,
+               *fu->joints_q_neutral_deg[k]);
     }
   }
 }
@@ -137,8 +184,39 @@ void print(const char* name, const Errors& e) {
   std::printf("| fit CPU time per subject, one core (s) | %.2f | %.2f |\n", median(e.time_s),
               worst(e.time_s));
   if (e.total > 0)
-    std::printf("\nErrors within 3 reported sd: %d of %d (%.1f %%)\n", e.within, e.total,
-                100.0 * e.within / e.total);
+    std::printf(
+        "\nErrors within 3 reported sd (root centres, q_seg_imu, p_seg_imu): %d of %d (%.1f "
+        "%%)\n",
+        e.within, e.total, 100.0 * e.within / e.total);
+  if (!e.groups.empty()) {
+    std::printf(
+        "\n| group | within 3 sd, x | y | z | all | median / 90th pct / worst \\|err\\|/sd "
+        "|\n|---|--:|--:|--:|--:|--:|\n");
+    int w_all = 0, t_all = 0;
+    for (const char* g : kGroups) {
+      const auto it = e.groups.find(g);
+      if (it == e.groups.end()) continue;
+      const Errors::Group& gr = it->second;
+      std::printf("| %s |", g);
+      int w = 0, t = 0;
+      for (int c = 0; c < 3; ++c) {
+        if (gr.total[c] > 0)
+          std::printf(" %d/%d |", gr.within[c], gr.total[c]);
+        else
+          std::printf(" – |");
+        w += gr.within[c];
+        t += gr.total[c];
+      }
+      std::vector<double> r = gr.ratio;
+      std::sort(r.begin(), r.end());
+      std::printf(" %.1f %% | %.2f / %.2f / %.2f |\n", 100.0 * w / t, median(r),
+                  r[std::min(r.size() - 1, r.size() * 9 / 10)], worst(r));
+      w_all += w;
+      t_all += t;
+    }
+    std::printf("\nEvery reported sd: %d of %d errors within 3 sd (%.1f %%)\n", w_all, t_all,
+                100.0 * w_all / t_all);
+  }
 }
 
 }  // namespace

@@ -27,19 +27,14 @@
 #include "handkin/calib/intrinsics.h"
 #include "handkin/estimator/hand_estimator.h"
 #include "handkin/sim/simulator.h"
+#include "study_stats.h"
 
 using namespace handkin;
 
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-double worst(const std::vector<double>& v) {
-  return v.empty() ? NAN : *std::max_element(v.begin(), v.end());
-}
+using bench::median;
+using bench::worst;
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
