@@ -4,6 +4,7 @@
 //                    [--functional-only | --paper-only] [--acc-bias-sigma S]
 // --acc-bias-sigma S: FitOptions::acc_bias_sigma_m_s2 (0: accelerometer biases not fitted).
 // --max-samples N: FitOptions::max_samples_per_joint.
+// --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -92,7 +93,7 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
     for (int c = first; c <= last; ++c) {
       ++gr.total[c];
       if (std::abs(err[c]) <= 3.0 * sd[c]) ++gr.within[c];
-      gr.ratio.push_back(sd[c] > 0 ? std::abs(err[c]) / sd[c] : INFINITY);
+      gr.ratio.push_back(sd[c] > 0 ? std::abs(err[c]) / sd[c] : (err[c] == 0 ? 0.0 : INFINITY));
     }
   };
   auto count3 = [&](double err, double sd) {
@@ -226,6 +227,7 @@ int main(int argc, char** argv) {
   bool noise = true, ideal_joints = false, paper_too = true, functional_too = true;
   double acc_bias_sigma = calib::FitOptions{}.acc_bias_sigma_m_s2;
   int max_samples = calib::FitOptions{}.max_samples_per_joint;
+  bool systematic = calib::FitOptions{}.systematic_in_covariance;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
       noise = false;
@@ -239,6 +241,8 @@ int main(int argc, char** argv) {
       functional_too = false;
     } else if (std::strcmp(argv[i], "--acc-bias-sigma") == 0 && i + 1 < argc) {
       acc_bias_sigma = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--no-systematic") == 0) {
+      systematic = false;
     } else if (std::strcmp(argv[i], "--max-samples") == 0 && i + 1 < argc) {
       max_samples = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
@@ -272,6 +276,7 @@ int main(int argc, char** argv) {
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
       fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
       fo.max_samples_per_joint = max_samples;
+      fo.systematic_in_covariance = systematic;
       const std::clock_t c0 = std::clock();
       const HandModel fit = calib::fit(std::vector<calib::CalibRecording>{cr}, fo);
       // Processor time of this process (the fit is single-threaded): one core's time, whatever

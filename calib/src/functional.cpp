@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
+#include <unordered_map>
 
 #include "handkin/calib/costs.h"
 #include "handkin/calib/pinch.h"
@@ -84,6 +85,9 @@ struct Refinement {
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints],
       universal_ids[kNumJoints];
+  std::array<ceres::ResidualBlockId, kNumSensors> flat_ids{};
+  /// Whether joint i's hinge residuals are RelativeHingeCost (else HingeGyroCost or none).
+  std::array<bool, kNumJoints> relative_hinge{};
   /// Constant zero offsets where the accelerometer bias does not enter (two: a residual may not
   /// take one block twice).
   std::array<Vec3d, 2> zero_bias{Vec3d::Zero(), Vec3d::Zero()};
@@ -122,9 +126,9 @@ struct Refinement {
       add_block(p.acc_bias[s].data(), 3);
       // The flat direction was measured once; its residual holds x near it (less the bias in
       // the full model).
-      problem.AddResidualBlock(FlatUpCost::Create(flat_acc[s], o.flat_sigma_rad), nullptr,
-                               p.x[s].data(),
-                               o.acc_bias_full_model ? p.acc_bias[s].data() : zero_bias[0].data());
+      flat_ids[s] = problem.AddResidualBlock(
+          FlatUpCost::Create(flat_acc[s], o.flat_sigma_rad), nullptr, p.x[s].data(),
+          o.acc_bias_full_model ? p.acc_bias[s].data() : zero_bias[0].data());
       // In the nuisance mode no residual sees the hand's offset: held at 0.
       if (o.acc_bias_sigma_m_s2 > 0 && (o.acc_bias_full_model || s != kHandSensor))
         problem.AddResidualBlock(AccBiasPrior::Create(o.acc_bias_sigma_m_s2), nullptr,
@@ -159,6 +163,7 @@ struct Refinement {
           problem.SetParameterBlockConstant(&p.pro_per_flex[i]);
         }
         if (J.relative.size() >= kMinHingeSamples) {
+          relative_hinge[i] = true;
           for (const RelativeSample& h : J.relative)
             hinge_ids[i].push_back(problem.AddResidualBlock(
                 RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
@@ -275,6 +280,168 @@ void residual_stats(const std::vector<double>& e, double& sd, double& rho) {
     tau = (1 + r1) / (1 - r1);
   }
   rho = (tau - 1.0) / (tau + 1.0);
+}
+
+/// (E v) as a linear function of vec E (row-major, column 3i + j is E_ij): 3 × 9.
+Eigen::Matrix<double, 3, 9> vec_times(const Vec3d& v) {
+  Eigen::Matrix<double, 3, 9> W = Eigen::Matrix<double, 3, 9>::Zero();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) W(i, 3 * i + j) = v[j];
+  return W;
+}
+
+/// Consider parameters per IMU, in this order (columns of G): accelerometer bias (3, m/s²),
+/// accelerometer E (9), gyroscope E (9), tissue rotation per flexion of the proximal joint (3;
+/// the MCPs for the hand IMU) and of the distal joint (3), each in units of its sd.
+constexpr int kConsiderPerImu = 27;
+constexpr int kCAccBias = 0, kCAccE = 3, kCGyrE = 12, kCTissueProx = 21, kCTissueDist = 24;
+
+/// The response of the fitted parameters to the systematic sensor errors the fit does not model
+/// (FitOptions::systematic_in_covariance): Y (ambient coordinates of `cblocks` × consider
+/// parameters in units of their sd) with δθ = Y δκ to first order, δθ = -H⁻¹ Jᵀ (∂r/∂κ) δκ
+/// (Gauss-Newton at the solution: H = JᵀJ of the whitened, robustified residuals, tangent space,
+/// mapped to the ambient one by each manifold's plus Jacobian). The covariance of the model's
+/// quantities gains Jd Y Yᵀ Jdᵀ. ∂r/∂κ is written out per residual kind:
+///   FlatUpCost        r = (x - â)/σ, â = (ā - b)/|ā - b|:  ∂r/∂ā = -(I - â âᵀ)/(|ā - b| σ);
+///                     ā gains b_true (nuisance mode) + E ā.
+///   LeverArmCost      r = (|e_p| - |e_c|)/σ:  ∂r/∂a_p = ê_pᵀ/σ, ∂r/∂a_c = -ê_cᵀ/σ;
+///                     a gains E a, and b_true at the root joints in the nuisance mode.
+///   RelativeHingeCost r = (u × ĝ)/σ, u = ω_c - Δ_cᵀ R0ᵀ v_p:  ∂r/∂ω_c = -[ĝ]×/σ,
+///                     ∂r/∂v_p = [ĝ]× Δ_cᵀ R0ᵀ/σ; ω gains E_g ω (v_p: Δ_p E_g Δ_pᵀ v_p); the
+///                     child's tissue rotation t φ (its proximal joint: this one) turns its rate
+///                     and its strapdown, δu = (φ̇ I + φ [u]×) t; the parent's (driven by its
+///                     distal joint: this one) gives δv_p = Δ_p t φ̇ (φ̇ = u·ĝ). The hand IMU's is
+///                     driven by the mean MCP flexion, taken as each root joint's own.
+/// Each residual is weighted by the Cauchy loss's √ρ' as in the solver (Ceres's corrector for a
+/// loss with ρ'' < 0). Not included: the gyroscope errors' effect on the strapdown Δ and on the
+/// lever arms' Γ, the tissue rotation of an IMU driven by the joint at its other end, the tissue
+/// displacement (0.6 mm/rad), the universal-joint samples.
+Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const double*>& cblocks,
+                                    int n_ambient) {
+  const FunctionalParams& p = ref.p;
+  const FitOptions& o = ref.o;
+  ceres::Problem& problem = ref.problem;
+  std::vector<ceres::ResidualBlockId> all;
+  problem.GetResidualBlocks(&all);
+  std::unordered_map<ceres::ResidualBlockId, int> row0;
+  int rows = 0;
+  for (ceres::ResidualBlockId id : all) {
+    row0[id] = rows;
+    rows += problem.GetCostFunctionForResidualBlock(id)->num_residuals();
+  }
+  ceres::Problem::EvaluateOptions eo;
+  for (const double* b : cblocks) eo.parameter_blocks.push_back(const_cast<double*>(b));
+  eo.residual_blocks = all;
+  eo.apply_loss_function = true;
+  eo.num_threads = 1;
+  ceres::CRSMatrix crs;
+  problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+  const int nt = crs.num_cols;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nt, nt);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a)
+      for (int b = crs.rows[r]; b < crs.rows[r + 1]; ++b)
+        H(crs.cols[a], crs.cols[b]) += crs.values[a] * crs.values[b];
+  const int m = kConsiderPerImu * kNumSensors;
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(nt, m);
+  // G[:, col0 + c] += J_blockᵀ D[:, c] for the rows of one residual block.
+  auto add = [&](ceres::ResidualBlockId id, const Eigen::MatrixXd& D, int col0) {
+    const int r0 = row0.at(id);
+    for (int rr = 0; rr < D.rows(); ++rr)
+      for (int a = crs.rows[r0 + rr]; a < crs.rows[r0 + rr + 1]; ++a)
+        G.row(crs.cols[a]).segment(col0, D.cols()) += crs.values[a] * D.row(rr);
+  };
+  // Scales of the E columns: scale on the diagonal, misalignment off it.
+  auto e_scale = [](double scale, double mis) {
+    Eigen::Matrix<double, 9, 1> v;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) v[3 * i + j] = i == j ? scale : mis;
+    return v;
+  };
+  const Eigen::Matrix<double, 9, 1> acc_e = e_scale(o.acc_scale_sd, o.acc_misalignment_sd_rad);
+  const Eigen::Matrix<double, 9, 1> gyr_e = e_scale(o.gyr_scale_sd, o.gyr_misalignment_sd_rad);
+  const bool bias_unmodelled = !o.acc_bias_full_model && o.acc_bias_sigma_m_s2 > 0;
+  const double cauchy2 = o.robust_scale_sigma * o.robust_scale_sigma;
+  for (SensorId s = 0; s < kNumSensors; ++s) {
+    if (!in_problem(p, s) || ref.flat_ids[s] == nullptr) continue;
+    const Vec3d b = o.acc_bias_full_model ? p.acc_bias[s] : Vec3d::Zero();
+    const Vec3d a = ref.flat_acc[s] - b;
+    const Vec3d u = a.normalized();
+    const Mat3d A = -(Mat3d::Identity() - u * u.transpose()) / (a.norm() * o.flat_sigma_rad);
+    const int c0 = kConsiderPerImu * s;
+    if (bias_unmodelled) add(ref.flat_ids[s], A * o.acc_bias_sigma_m_s2, c0 + kCAccBias);
+    add(ref.flat_ids[s], A * vec_times(ref.flat_acc[s]) * acc_e.asDiagonal(), c0 + kCAccE);
+  }
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (!p.has_finger[i / 3]) continue;
+    const JointSamples& J = ref.js[i];
+    const SensorId par = J.parent, ch = J.child;
+    const int cp = kConsiderPerImu * par, cc = kConsiderPerImu * ch;
+    const bool root = i % 3 == 0;
+    if (ref.relative_hinge[i] && ref.hinge_ids[i].size() == J.relative.size()) {
+      const Mat3d R0 = flat_R0(p, i);
+      const double sg = ref.sig.hinge[i];
+      const double t_par = o.tissue_rotation_sd[1];
+      const int t_par_col = root ? kCTissueProx : kCTissueDist;
+      for (std::size_t n = 0; n < J.relative.size(); ++n) {
+        const RelativeSample& h = J.relative[n];
+        const Vec3d g =
+            coupled_axis<double>(p.x[ch], p.j_c[i], p.pro_per_flex[i], h.phi).normalized();
+        const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
+        const double w = 1.0 / std::sqrt(1.0 + u.cross(g).squaredNorm() / (sg * sg) / cauchy2);
+        const Mat3d A_w = -w * skew(g) / sg;
+        const Mat3d A_v = w * skew(g) * h.D_c.transpose() * R0.transpose() / sg;
+        const double phidot = u.dot(g);
+        const ceres::ResidualBlockId id = ref.hinge_ids[i][n];
+        add(id, A_w * vec_times(h.w_c) * gyr_e.asDiagonal(), cc + kCGyrE);
+        add(id, A_v * h.D_p * vec_times(h.D_p.transpose() * h.v_p) * gyr_e.asDiagonal(),
+            cp + kCGyrE);
+        add(id, A_w * (phidot * Mat3d::Identity() + h.phi * skew(u)) * o.tissue_rotation_sd[0],
+            cc + kCTissueProx);
+        add(id, A_v * h.D_p * (phidot * t_par), cp + t_par_col);
+      }
+    }
+    if (ref.lever_ids[i].size() == J.lever.size()) {
+      const bool none = root && !o.acc_bias_full_model;
+      const Vec3d bp = none ? Vec3d::Zero() : p.acc_bias[par];
+      const Vec3d bc = none ? Vec3d::Zero() : p.acc_bias[ch];
+      const double sl = ref.sig.lever[i];
+      for (std::size_t n = 0; n < J.lever.size(); ++n) {
+        const LeverSample& l = J.lever[n];
+        const Vec3d ep = l.a_p - bp + l.G_p * (1e-3 * p.c_p[i]);
+        const Vec3d ec = l.a_c - bc + l.G_c * (1e-3 * p.c_c[i]);
+        const double r = (ep.norm() - ec.norm()) / sl;
+        const double w = 1.0 / std::sqrt(1.0 + r * r / cauchy2);
+        const Eigen::RowVector3d dp = w * ep.normalized().transpose() / sl;
+        const Eigen::RowVector3d dc = -w * ec.normalized().transpose() / sl;
+        const ceres::ResidualBlockId id = ref.lever_ids[i][n];
+        add(id, dp * vec_times(l.a_p) * acc_e.asDiagonal(), cp + kCAccE);
+        add(id, dc * vec_times(l.a_c) * acc_e.asDiagonal(), cc + kCAccE);
+        if (none && bias_unmodelled) {
+          add(id, dp * o.acc_bias_sigma_m_s2, cp + kCAccBias);
+          add(id, dc * o.acc_bias_sigma_m_s2, cc + kCAccBias);
+        }
+      }
+    }
+  }
+  // Tangent response, then ambient: δθ_amb = P δθ_t block by block.
+  const Eigen::MatrixXd Yt = H.ldlt().solve(G);
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(n_ambient, m);
+  int at_t = 0, at_a = 0;
+  for (const double* b : cblocks) {
+    const int na = problem.ParameterBlockSize(b), nta = problem.ParameterBlockTangentSize(b);
+    const ceres::Manifold* man = problem.GetManifold(b);
+    if (man == nullptr) {
+      Y.middleRows(at_a, na) = Yt.middleRows(at_t, na);
+    } else {
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> P(na, nta);
+      man->PlusJacobian(b, P.data());
+      Y.middleRows(at_a, na) = P * Yt.middleRows(at_t, nta);
+    }
+    at_a += na;
+    at_t += nta;
+  }
+  return Y;
 }
 
 }  // namespace
@@ -627,7 +794,11 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
                 }
               }
               // GetCovarianceMatrix is row-major; S is symmetric so the layout does not matter.
-              const Eigen::MatrixXd Sd = Jd * S * Jd.transpose();
+              Eigen::MatrixXd Sd = Jd * S * Jd.transpose();
+              if (o.systematic_in_covariance) {
+                const Eigen::MatrixXd JY = Jd * systematic_response(ref, cblocks, n);
+                Sd += JY * JY.transpose();
+              }
               derived_sd = Sd.diagonal().cwiseMax(0.0).cwiseSqrt();
               have_cov = true;
             }

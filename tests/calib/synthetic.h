@@ -26,7 +26,24 @@ struct SyntheticOptions {
   /// Accelerometer bias of every IMU, sd per axis (m/s², IMU axes): drawn into the truth's
   /// intrinsics.<sensor>.acc_bias_m_s2 and added to the specific force (0: none).
   double acc_bias_sd_m_s2 = 0.0;
+  /// Scale factor (fraction, diagonal) and misalignment (rad, off-diagonal) of every IMU's
+  /// accelerometer and gyroscope, 1 sd per entry of C = I + E: a = C_a f + b, ω = C_g ω_true
+  /// (and its derivative), drawn per IMU from seed + 300 (0: none). Not in the model.
+  double acc_scale_sd = 0.0, acc_misalignment_sd = 0.0;
+  double gyr_scale_sd = 0.0, gyr_misalignment_sd = 0.0;
+  /// White noise per sample, 1 sd (gyroscope rad/s, accelerometer m/s²; drawn from seed + 400;
+  /// 0: none). The glove's: 5.2e-4 rad/s/√Hz and 2.2e-3 m/s²/√Hz, i.e. ~5e-3 and ~0.02 at 100 Hz.
+  double gyr_noise_rad_s = 0.0, acc_noise_m_s2 = 0.0;
 };
+
+/// C = I + E with E's entries drawn with sd `scale` on the diagonal and `mis` off it.
+inline Mat3d draw_scale_misalignment(std::mt19937& rng, double scale, double mis) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Mat3d C = Mat3d::Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) C(i, j) += (i == j ? scale : mis) * n(rng);
+  return C;
+}
 
 inline Quatd random_rotation(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -178,6 +195,19 @@ inline CalibRecording synthetic_recording(const HandModel& truth, const Syntheti
   bias.fill(Vec3d::Zero());
   for (const auto& [s, in] : truth.intrinsics)
     if (in.acc_bias_m_s2) bias[s] = *in.acc_bias_m_s2;
+  std::array<Mat3d, kNumSensors> C_acc, C_gyr;
+  {
+    std::mt19937 crng(static_cast<std::mt19937::result_type>(o.seed + 300));
+    for (SensorId s = 0; s < kNumSensors; ++s) {
+      C_acc[s] = draw_scale_misalignment(crng, o.acc_scale_sd, o.acc_misalignment_sd);
+      C_gyr[s] = draw_scale_misalignment(crng, o.gyr_scale_sd, o.gyr_misalignment_sd);
+    }
+  }
+  std::mt19937 nrng(static_cast<std::mt19937::result_type>(o.seed + 400));
+  std::normal_distribution<double> white(0.0, 1.0);
+  auto noise = [&](double sd) {
+    return sd > 0 ? Vec3d(sd * Vec3d(white(nrng), white(nrng), white(nrng))) : Vec3d::Zero();
+  };
   for (std::size_t n = 0; n < rec.size; ++n) {
     const double t = n * o.dt_s;
     std::array<Vec3d, kNumSensors> w, wp, wm, pp, pm, p0;
@@ -192,10 +222,11 @@ inline CalibRecording synthetic_recording(const HandModel& truth, const Syntheti
     imu_poses(truth, mo, t - ha, qq, pm);
     for (SensorId s = 0; s < kNumSensors; ++s) {
       if (!present[s]) continue;
-      rec.sensors[s].gyr_rad_s[n] = w[s];
-      rec.sensors[s].dgyr_rad_s2[n] = (wp[s] - wm[s]) / (2 * hd);
+      rec.sensors[s].gyr_rad_s[n] = C_gyr[s] * w[s] + noise(o.gyr_noise_rad_s);
+      rec.sensors[s].dgyr_rad_s2[n] = C_gyr[s] * ((wp[s] - wm[s]) / (2 * hd));
       const Vec3d acc_G = (pp[s] - 2 * p0[s] + pm[s]) / (ha * ha);
-      rec.sensors[s].acc_m_s2[n] = q[s].conjugate() * (acc_G - g_G) + bias[s];
+      rec.sensors[s].acc_m_s2[n] =
+          C_acc[s] * (q[s].conjugate() * (acc_G - g_G)) + bias[s] + noise(o.acc_noise_m_s2);
     }
   }
   auto idx = [&](double t) { return static_cast<std::size_t>(t / o.dt_s); };

@@ -74,6 +74,7 @@ TEST_P(ExactRecovery, RefinedFitRecoversTheTruth) {
   // priors must not move it.
   FitOptions fo;
   fo.flat_sigma_rad = 1e-8;
+  fo.systematic_in_covariance = false;  // ideal sensors: no systematic errors to propagate
   const HandModel m = fit({rec}, fo);
   ASSERT_TRUE(m.fit.has_value());
   EXPECT_EQ(m.fit->method, "functional");
@@ -148,6 +149,8 @@ TEST(AccelerometerBias, RecoveredOnExactData) {
   const CalibRecording rec = testing::synthetic_recording(truth, o);
   FitOptions fo;
   fo.acc_bias_full_model = true;
+  // The accelerometers' only error is the bias, which this mode fits: nothing else to propagate.
+  fo.systematic_in_covariance = false;
   const HandModel m = fit({rec}, fo);
   double worst_bias = 0.0, worst_rot = 0.0, largest = 0.0;
   for (const auto& [s, in] : truth.intrinsics) {
@@ -187,6 +190,131 @@ TEST(AccelerometerBias, RecoveredOnExactData) {
       "acc bias: worst error %.4f m/s2 (biases up to %.3f), rotations %.4f deg; worst "
       "p_seg_imu %.3f mm (%.3f mm without the bias, %.3f mm as a nuisance offset)\n",
       worst_bias, largest, worst_rot, p_err, p_err0, worst_p_seg_imu_mm(mn, truth));
+}
+
+/// Errors of q_seg_imu (right-perturbation components, deg), p_seg_imu and root centres (mm)
+/// against 3 reported sd: counts within and in all, and the largest |error| / sd of q_seg_imu.
+struct Coverage {
+  int q_within = 0, q_total = 0, mm_within = 0, mm_total = 0;
+  double q_worst_ratio = 0.0;
+};
+Coverage coverage(const HandModel& m, const HandModel& truth) {
+  Coverage c;
+  const ModelUncertainty& u = *m.uncertainty;
+  for (Finger f : kAllFingers) {
+    if (!truth.has_finger(f)) continue;
+    const FingerUncertainty& fu = *u.fingers[static_cast<int>(f)];
+    const FingerModel &a = m.finger(f), &b = truth.finger(f);
+    const Vec3d dr = a.root_centre_mm - b.root_centre_mm;
+    for (int i = 0; i < 3; ++i) {
+      ++c.mm_total;
+      c.mm_within += std::abs(dr[i]) <= 3.0 * (*fu.root_centre_mm)[i];
+    }
+    for (int k = 0; k < kSegmentsPerFinger; ++k) {
+      const Vec3d d =
+          quat_log<double>(b.segments[k].q_seg_imu.conjugate() * a.segments[k].q_seg_imu) *
+          kDegPerRad;
+      const Vec3d dp = a.segments[k].p_seg_imu_mm - b.segments[k].p_seg_imu_mm;
+      for (int i = 0; i < 3; ++i) {
+        const double sd = (*fu.segments[k].q_seg_imu_deg)[i];
+        ++c.q_total;
+        c.q_within += std::abs(d[i]) <= 3.0 * sd;
+        c.q_worst_ratio = std::max(c.q_worst_ratio, std::abs(d[i]) / sd);
+        ++c.mm_total;
+        c.mm_within += std::abs(dp[i]) <= 3.0 * (*fu.segments[k].p_seg_imu_mm)[i];
+      }
+    }
+  }
+  return c;
+}
+
+/// The glove's sensor errors (docs/simulator.md): bias 0.1 m/s², scale 1 %, misalignment 0.5°,
+/// white noise, on exact synthetic kinematics (index and middle finger).
+SyntheticOptions glove_like(std::uint64_t seed) {
+  SyntheticOptions o;
+  o.seed = seed;
+  o.fingers = 0b00110;
+  o.acc_bias_sd_m_s2 = 0.1;
+  o.acc_scale_sd = o.gyr_scale_sd = 0.01;
+  o.acc_misalignment_sd = o.gyr_misalignment_sd = 0.0087;
+  o.gyr_noise_rad_s = 5e-3;
+  o.acc_noise_m_s2 = 0.02;
+  return o;
+}
+
+TEST(Covariance, SystematicSensorErrorsAreInTheReportedSd) {
+  // The accelerometer and gyroscope errors the fit does not model: the covariance of the data
+  // noise alone misses what they do to the rotations (the flat pose's tilt, the hinge axes) and
+  // to the positions; with FitOptions::systematic_in_covariance (the default) the errors lie
+  // within 3 reported sd. Measured: q_seg_imu 35/36 within (noise only 22/36), root centres and
+  // p_seg_imu 48/48 (41/48).
+  Coverage with, without;
+  for (std::uint64_t seed : {7u, 12u}) {
+    const SyntheticOptions o = glove_like(seed);
+    const HandModel truth = testing::synthetic_truth(o);
+    const CalibRecording rec = testing::synthetic_recording(truth, o);
+    const HandModel m = fit({rec}, FitOptions{});
+    FitOptions noise_only;
+    noise_only.systematic_in_covariance = false;
+    const HandModel m0 = fit({rec}, noise_only);
+    ASSERT_TRUE(m.uncertainty && m0.uncertainty);
+    const Coverage c = coverage(m, truth), c0 = coverage(m0, truth);
+    std::printf(
+        "seed %d: q_seg_imu within 3 sd %d/%d (noise only %d/%d), worst |err|/sd %.2f (%.2f); "
+        "root centres and p_seg_imu %d/%d (%d/%d)\n",
+        static_cast<int>(seed), c.q_within, c.q_total, c0.q_within, c0.q_total, c.q_worst_ratio,
+        c0.q_worst_ratio, c.mm_within, c.mm_total, c0.mm_within, c0.mm_total);
+    for (Coverage* acc : {&with, &without}) {
+      const Coverage& x = acc == &with ? c : c0;
+      acc->q_within += x.q_within;
+      acc->q_total += x.q_total;
+      acc->mm_within += x.mm_within;
+      acc->mm_total += x.mm_total;
+    }
+    // A root centre the lever arm sees through accelerometers this wrong is not better known
+    // than the regression prior says (the middle MCP's z is 0 by H's definition).
+    for (Finger f : {Finger::kIndex, Finger::kMiddle}) {
+      const Vec3d sd = *m.uncertainty->fingers[static_cast<int>(f)]->root_centre_mm;
+      const Vec3d prior = root_centre_sd_mm(f, FitOptions{}.prior_dims);
+      for (int i = 0; i < (f == Finger::kMiddle ? 2 : 3); ++i)
+        EXPECT_GT(sd[i], 0.9 * prior[i]) << finger_name(f) << " root centre axis " << i;
+    }
+  }
+  EXPECT_GE(with.q_within, 0.9 * with.q_total);
+  EXPECT_GE(with.mm_within, 0.9 * with.mm_total);
+  EXPECT_LE(without.q_within, 0.75 * without.q_total);  // the test can fail: the term matters
+}
+
+TEST(Covariance, FlatPoseTiltOfTheAccelerometerBiasIsInTheSd) {
+  // The nuisance mode fits no bias in the flat pose, so each IMU's measured up is tilted by
+  // b⊥/g, σ_b/g per axis perpendicular to x. The gyroscopes fix the IMUs' relative orientations
+  // (the relative rate while the parent turns in 3D), so what the biases tilt is the hand's
+  // common up, their mean over the N IMUs: per segment the q_seg_imu variance summed over the
+  // three axes must grow by between 2 (σ_b/g)² / N and 2 (σ_b/g)² (the bias term alone; the
+  // other systematic terms set to 0). Measured: 0.13-0.26 deg² against 0.097 and 0.68.
+  const SyntheticOptions o = glove_like(7);
+  const HandModel truth = testing::synthetic_truth(o);
+  const CalibRecording rec = testing::synthetic_recording(truth, o);
+  FitOptions bias_only;
+  bias_only.acc_scale_sd = bias_only.acc_misalignment_sd_rad = 0.0;
+  bias_only.gyr_scale_sd = bias_only.gyr_misalignment_sd_rad = 0.0;
+  bias_only.tissue_rotation_sd = {0.0, 0.0};
+  FitOptions none = bias_only;
+  none.systematic_in_covariance = false;
+  const HandModel m = fit({rec}, bias_only), m0 = fit({rec}, none);
+  ASSERT_TRUE(m.uncertainty && m0.uncertainty);
+  const double tilt_deg = bias_only.acc_bias_sigma_m_s2 / bias_only.data.gravity_m_s2 * kDegPerRad;
+  const double n_imus = 7.0;  // hand, index, middle
+  for (Finger f : {Finger::kIndex, Finger::kMiddle})
+    for (int k = 0; k < kSegmentsPerFinger; ++k) {
+      const Vec3d a = *m.uncertainty->fingers[static_cast<int>(f)]->segments[k].q_seg_imu_deg;
+      const Vec3d b = *m0.uncertainty->fingers[static_cast<int>(f)]->segments[k].q_seg_imu_deg;
+      const double added = a.squaredNorm() - b.squaredNorm();
+      std::printf("%s: added q_seg_imu variance %.3f deg^2, 2 (sd_b/g)^2 = %.3f\n",
+                  segment_name(f, k).c_str(), added, 2 * tilt_deg * tilt_deg);
+      EXPECT_GT(added, 2 * tilt_deg * tilt_deg / n_imus) << segment_name(f, k);
+      EXPECT_LT(added, 2 * tilt_deg * tilt_deg) << segment_name(f, k);
+    }
 }
 
 TEST(Verdicts, FingerThatNeverMovesIsNotExcited) {

@@ -82,6 +82,29 @@ struct FitOptions {
   bool refine = true;
   /// Standard deviations (ceres::Covariance) and verdicts.
   bool uncertainty = true;
+  /// Systematic sensor errors the fit does not model, propagated into the reported covariance
+  /// as "consider" parameters (docs/calibration.md, step 7): each is a zero-mean error of the
+  /// data with the spread below, the same for every subject, never estimated; to first order it
+  /// moves the fitted parameters by δθ = -H⁻¹ Jᵀ (∂r/∂κ) δκ, which adds H⁻¹ G Σκ Gᵀ H⁻¹
+  /// (G = Jᵀ ∂r/∂κ) to the covariance. false: the covariance of the data noise alone.
+  bool systematic_in_covariance = true;
+  /// Accelerometer scale factor (fraction) and axis misalignment (rad), 1 sd per matrix entry
+  /// of a = (I + E) f + b: the LSM330DLC's figures the glove's presets use (1 %, 0.5°;
+  /// docs/simulator.md, configs/sim_sensors.yaml). They enter the flat pose (a tilt of x of up to
+  /// 0.5°) and every lever arm.
+  double acc_scale_sd = 0.01;
+  double acc_misalignment_sd_rad = 0.0087;
+  /// The same for the gyroscope (LSM330DLC: 1 %, 0.5°): they enter every relative-rate sample.
+  double gyr_scale_sd = 0.01;
+  double gyr_misalignment_sd_rad = 0.0087;
+  /// Soft-tissue / textile rotation of an IMU on its segment per radian of flexion (rad/rad, 1 sd
+  /// per axis): of the joint under the segment, and of the joint at its distal end or, for the
+  /// hand IMU, of the MCPs (the glove's figure: 1-3° over a full flexion, half for the distal
+  /// joint and the hand; docs/simulator.md). The fit's hinge takes it for the joint's axis.
+  /// In the nuisance mode of the accelerometer offset (acc_bias_full_model false) the bias
+  /// acc_bias_sigma_m_s2 also enters, where no offset is fitted: the flat pose (a tilt of x of
+  /// acc_bias_sigma_m_s2 / g per axis) and the root joints' lever arms.
+  std::array<double, 2> tissue_rotation_sd = {0.02, 0.01};
   int max_iterations = 100;
   /// Posterior / prior standard deviation above which a parameter with a prior counts as not
   /// excited, and as weak (the data said little beyond the prior).
