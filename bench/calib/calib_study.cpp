@@ -5,6 +5,8 @@
 // --acc-bias-sigma S: FitOptions::acc_bias_sigma_m_s2 (0: accelerometer biases not fitted).
 // --max-samples N: FitOptions::max_samples_per_joint.
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
+// --systematic-only bias|acc|gyr|tissue: that systematic term (with the bias term, which the
+// accelerometer offset's prior sets) and no other.
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -228,6 +230,7 @@ int main(int argc, char** argv) {
   double acc_bias_sigma = calib::FitOptions{}.acc_bias_sigma_m_s2;
   int max_samples = calib::FitOptions{}.max_samples_per_joint;
   bool systematic = calib::FitOptions{}.systematic_in_covariance;
+  std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
       noise = false;
@@ -243,6 +246,13 @@ int main(int argc, char** argv) {
       acc_bias_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--no-systematic") == 0) {
       systematic = false;
+    } else if (std::strcmp(argv[i], "--systematic-only") == 0 && i + 1 < argc) {
+      only = argv[++i];
+      if (only != "bias" && only != "acc" && only != "gyr" && only != "tissue") {
+        std::fprintf(stderr, "--systematic-only: found '%s', expected bias, acc, gyr or tissue\n",
+                     only.c_str());
+        return 2;
+      }
     } else if (std::strcmp(argv[i], "--max-samples") == 0 && i + 1 < argc) {
       max_samples = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--seeds") == 0 && i + 1 < argc) {
@@ -277,6 +287,14 @@ int main(int argc, char** argv) {
       fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
       fo.max_samples_per_joint = max_samples;
       fo.systematic_in_covariance = systematic;
+      if (!only.empty()) {
+        // The bias term is the one acc_bias_sigma_m_s2 gives where no offset is fitted; it
+        // cannot be switched off alone without changing the fit, so "bias" is the others at 0
+        // and the others are shown with it.
+        if (only != "acc") fo.acc_scale_sd = fo.acc_misalignment_sd_rad = 0.0;
+        if (only != "gyr") fo.gyr_scale_sd = fo.gyr_misalignment_sd_rad = 0.0;
+        if (only != "tissue") fo.tissue_rotation_sd = {0.0, 0.0};
+      }
       const std::clock_t c0 = std::clock();
       const HandModel fit = calib::fit(std::vector<calib::CalibRecording>{cr}, fo);
       // Processor time of this process (the fit is single-threaded): one core's time, whatever
