@@ -694,7 +694,10 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
   std::string summary_text = "identification steps only (refinement off)";
   double residual_rms = 0.0;
   bool have_cov = false;
-  Eigen::VectorXd derived_sd;
+  // derived_sd: what the uncertainty block carries (data noise and, with
+  // systematic_in_covariance, the unmodelled sensor errors); noise_sd: the data noise alone, for
+  // the verdicts (whether the recording excited a parameter).
+  Eigen::VectorXd derived_sd, noise_sd;
   if (o.refine) {
     ceres::Solver::Summary summary;
     // Two passes: the first with the configured standard deviations, the second with those
@@ -795,6 +798,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
               }
               // GetCovarianceMatrix is row-major; S is symmetric so the layout does not matter.
               Eigen::MatrixXd Sd = Jd * S * Jd.transpose();
+              noise_sd = Sd.diagonal().cwiseMax(0.0).cwiseSqrt();
               if (o.systematic_in_covariance) {
                 const Eigen::MatrixXd JY = Jd * systematic_response(ref, cblocks, n);
                 Sd += JY * JY.transpose();
@@ -880,9 +884,12 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       verdict(path, Verdict::kIdentified, "sd " + fmt(post) + " mm");
   };
   int at = 0;
+  // The data-noise sd of the triple that starts at a0 (verdicts).
+  auto noise3 = [&](int a0) { return Vec3d(noise_sd.segment<3>(a0)); };
   if (have_cov) {
+    const int a0 = at;
     unc.hand_q_seg_imu_deg = triple(derived_sd, at);
-    rot_verdict("hand.q_seg_imu", *unc.hand_q_seg_imu_deg,
+    rot_verdict("hand.q_seg_imu", noise3(a0),
                 p.middle_defines_y ? "hand frame poorly determined"
                                    : "no middle finger: H's y from the other MCP centres");
   } else if (!p.middle_defines_y) {
@@ -896,16 +903,18 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     const HandDimensions& d0 = o.prior_dims;
     const std::string root_j = std::string(joint_part_name(f, 0));
     if (have_cov) {
+      const int a0 = at;
       fu.root_centre_mm = triple(derived_sd, at);
       const Vec3d rsd = root_centre_sd_mm(f, d0);
+      const Vec3d vr = noise3(a0);
       int ax = 0;
-      fu.root_centre_mm->cwiseQuotient(rsd).maxCoeff(&ax);
+      vr.cwiseQuotient(rsd).maxCoeff(&ax);
       const int i0 = joint_index(f, 0);
       const std::string why =
           diag.parent_peak_rad_s[i0] < 1.0
               ? "the hand did not rotate: " + root_j + " centre from the prior"
               : "lever arm weakly excited: " + root_j + " centre near the prior";
-      prior_verdict(base + ".root_centre_mm", (*fu.root_centre_mm)[ax], rsd[ax], why);
+      prior_verdict(base + ".root_centre_mm", vr[ax], rsd[ax], why);
     }
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const int i = joint_index(f, k);
@@ -917,6 +926,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           diag.hinge_samples[i] >= kMinHingeSamples && diag.flex_rate_rms_rad_s[i] >= 0.2;
       if (have_cov) {
         SegmentUncertainty& su = fu.segments[k];
+        const int a0 = at;
         su.q_seg_imu_deg = triple(derived_sd, at);
         su.p_seg_imu_mm = triple(derived_sd, at);
         su.next_centre_mm = triple(derived_sd, at);
@@ -925,14 +935,14 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           verdict(seg + ".q_seg_imu", Verdict::kNotExcited,
                   "no flexion of " + jname + " in the recording: flexion axis not identified");
         else
-          rot_verdict(seg + ".q_seg_imu", *su.q_seg_imu_deg, "flexion axis poorly determined");
+          rot_verdict(seg + ".q_seg_imu", noise3(a0), "flexion axis poorly determined");
         prior_verdict(
-            seg + ".p_seg_imu_mm", su.p_seg_imu_mm->norm(),
+            seg + ".p_seg_imu_mm", noise3(a0 + 3).norm(),
             Vec3d(o.mounting_sigma_mm[0], o.mounting_sigma_mm[1], o.axis_offset_sigma_mm).norm(),
             "no lever-arm excitation of " + jname + ": IMU position from the prior");
         const double len_prior = segment_length_sd_mm(f, k, d0);
         const Vec3d nc = model.finger(f).segments[k].next_centre_mm;
-        const double len_sd = std::abs(nc.normalized().dot(*su.next_centre_mm));
+        const double len_sd = std::abs(nc.normalized().dot(noise3(a0 + 6)));
         const int pf = f == Finger::kThumb ? 0 : (f == Finger::kIndex ? 1 : -1);
         if (k == 2 && pinch && !pinch->consistent && pf >= 0) {
           verdict(seg + ".next_centre_mm", Verdict::kNotExcited,
@@ -971,7 +981,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           verdict(jn + ".q_neutral", Verdict::kNotExcited,
                   "no flexion of " + jname + ": neutral not identified");
         else
-          rot_verdict(jn + ".q_neutral", *fu.joints_q_neutral_deg[k],
+          rot_verdict(jn + ".q_neutral", noise3(a0 + 9),
                       k == 0 ? "the hand did not rotate during flexion" : "axis poorly determined");
       } else {
         // No covariance (rank-deficient: some direction is fixed neither by the data nor by a
@@ -1019,9 +1029,16 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     for (SensorId s = 0; s < kNumSensors; ++s) {
       if (!in_problem(p, s)) continue;
       const std::string path = "intrinsics." + sensor_name(s) + ".acc_bias_m_s2";
-      const Vec3d sd = have_cov ? triple(derived_sd, at) : Vec3d::Zero();
-      const std::string sds = "sd [" + fmt(sd[0], 3) + ", " + fmt(sd[1], 3) + ", " + fmt(sd[2], 3) +
-                              "] m/s^2, prior " + fmt(o.acc_bias_sigma_m_s2, 3) + " m/s^2";
+      // The verdict on the data-noise sd; the text also gives the sd with the unmodelled sensor
+      // errors where they differ.
+      const int a0 = at;
+      const Vec3d total = have_cov ? triple(derived_sd, at) : Vec3d::Zero();
+      const Vec3d sd = have_cov ? noise3(a0) : Vec3d::Zero();
+      std::string sds = "sd [" + fmt(sd[0], 3) + ", " + fmt(sd[1], 3) + ", " + fmt(sd[2], 3) +
+                        "] m/s^2, prior " + fmt(o.acc_bias_sigma_m_s2, 3) + " m/s^2";
+      if (have_cov && o.systematic_in_covariance)
+        sds += "; with the unmodelled sensor errors [" + fmt(total[0], 3) + ", " +
+               fmt(total[1], 3) + ", " + fmt(total[2], 3) + "] m/s^2";
       if (!o.acc_bias_full_model) {
         // One verdict for all IMUs below: the offsets are not model parameters.
         if (s != kHandSensor) nuisance_sd_max = std::max(nuisance_sd_max, sd.maxCoeff());

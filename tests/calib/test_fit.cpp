@@ -149,8 +149,6 @@ TEST(AccelerometerBias, RecoveredOnExactData) {
   const CalibRecording rec = testing::synthetic_recording(truth, o);
   FitOptions fo;
   fo.acc_bias_full_model = true;
-  // The accelerometers' only error is the bias, which this mode fits: nothing else to propagate.
-  fo.systematic_in_covariance = false;
   const HandModel m = fit({rec}, fo);
   double worst_bias = 0.0, worst_rot = 0.0, largest = 0.0;
   for (const auto& [s, in] : truth.intrinsics) {
