@@ -1022,8 +1022,8 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     }
     if (have_cov) unc.fingers[fi] = fu;
   }
-  // Accelerometer biases: written where fitted as such (acc_bias_full_model), with the sd in the
-  // verdict (the uncertainty block of SPEC §4 has the model's shape, without intrinsics).
+  // Accelerometer biases: written where fitted as such (acc_bias_full_model), with their sd in the
+  // uncertainty block (intrinsics.<sensor>.acc_bias_m_s2) and in the verdict.
   if (o.refine && o.acc_bias_sigma_m_s2 > 0) {
     double nuisance_sd_max = 0.0;
     for (SensorId s = 0; s < kNumSensors; ++s) {
@@ -1045,6 +1045,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         continue;
       }
       model.intrinsics[s].acc_bias_m_s2 = p.acc_bias[s];
+      if (have_cov) unc.intrinsics[s].acc_bias_m_s2 = total;
       if (!have_cov) {
         verdict(path, Verdict::kWeak, "no sd: the covariance is rank-deficient");
         continue;

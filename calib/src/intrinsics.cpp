@@ -715,6 +715,9 @@ void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& o
         if (am && am->hard_iron_verdict != Verdict::kNotExcited) {
           model.intrinsics[s].mag_hard_iron_ut = am->hard_iron_ut;
           model.intrinsics[s].mag_soft_iron = am->soft_iron;
+          // Its sd in the uncertainty block where the fit wrote one (not the paper method's).
+          if (model.uncertainty)
+            model.uncertainty->intrinsics[s].mag_hard_iron_ut = am->hard_iron_sd_ut;
           verdict(base + ".mag_hard_iron_ut", am->hard_iron_verdict, am->hard_iron_reason);
           verdict(base + ".mag_soft_iron", am->soft_iron_verdict, am->soft_iron_reason);
         } else {

@@ -143,6 +143,34 @@ ModelUncertainty read_uncertainty(const YamlMap& m, const HandModel& model) {
       u.fingers[static_cast<int>(*f)] = fu;
     }
   }
+  if (auto im = m.optional_map("intrinsics")) {
+    for (const std::string& name : im->keys()) {
+      const std::optional<SensorId> s = parse_sensor_name(name);
+      if (!s) {
+        std::string all;
+        for (SensorId i = 0; i < kNumSensors; ++i) all += (i ? ", " : "") + sensor_name(i);
+        im->key_problem(name, "unknown sensor, expected one of: " + all);
+        continue;
+      }
+      const YamlMap sm = im->map(name);
+      IntrinsicsUncertainty iu;
+      iu.gyr_bias_rad_s = sd_vec(sm, "gyr_bias_rad_s");
+      iu.acc_bias_m_s2 = sd_vec(sm, "acc_bias_m_s2");
+      iu.mag_hard_iron_ut = sd_vec(sm, "mag_hard_iron_ut");
+      // An sd only for an intrinsic the model carries.
+      const auto it = model.intrinsics.find(*s);
+      const ImuIntrinsics* in = it == model.intrinsics.end() ? nullptr : &it->second;
+      auto check = [&](const char* key, bool has_value) {
+        if (sm.has(key) && !has_value)
+          sm.problem(key, "the model has no intrinsics." + name + "." + key +
+                              ", expected uncertainty only for intrinsics in 'intrinsics'");
+      };
+      check("gyr_bias_rad_s", in && in->gyr_bias_rad_s);
+      check("acc_bias_m_s2", in && in->acc_bias_m_s2);
+      check("mag_hard_iron_ut", in && in->mag_hard_iron_ut);
+      u.intrinsics[*s] = iu;
+    }
+  }
   return u;
 }
 
@@ -342,7 +370,21 @@ std::string model_to_yaml(const HandModel& model) {
           os << "\n" << body.str();
       }
     }
-    if (!u.hand_q_seg_imu_deg && !any) os.seekp(-1, std::ios::cur), os << " {}\n";
+    if (!u.intrinsics.empty()) {
+      os << "  intrinsics:\n";
+      for (const auto& [s, iu] : u.intrinsics) {
+        std::string items;
+        auto item = [&](const char* key, const std::optional<Vec3d>& v) {
+          if (v) items += (items.empty() ? "" : ", ") + std::string(key) + ": " + yaml_vec(*v);
+        };
+        item("gyr_bias_rad_s", iu.gyr_bias_rad_s);
+        item("acc_bias_m_s2", iu.acc_bias_m_s2);
+        item("mag_hard_iron_ut", iu.mag_hard_iron_ut);
+        os << "    " << sensor_name(s) << ": {" << items << "}\n";
+      }
+    }
+    if (!u.hand_q_seg_imu_deg && !any && u.intrinsics.empty())
+      os.seekp(-1, std::ios::cur), os << " {}\n";
   }
   if (model.fit) {
     const FitReport& fit = *model.fit;

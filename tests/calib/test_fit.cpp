@@ -154,6 +154,11 @@ TEST(AccelerometerBias, RecoveredOnExactData) {
   for (const auto& [s, in] : truth.intrinsics) {
     ASSERT_TRUE(in.acc_bias_m_s2.has_value());
     ASSERT_TRUE(m.intrinsics.count(s) && m.intrinsics.at(s).acc_bias_m_s2) << sensor_name(s);
+    // Its sd is in the uncertainty block, positive.
+    ASSERT_TRUE(m.uncertainty && m.uncertainty->intrinsics.count(s) &&
+                m.uncertainty->intrinsics.at(s).acc_bias_m_s2)
+        << sensor_name(s);
+    EXPECT_GT(m.uncertainty->intrinsics.at(s).acc_bias_m_s2->minCoeff(), 0.0) << sensor_name(s);
     worst_bias =
         std::max(worst_bias, (*m.intrinsics.at(s).acc_bias_m_s2 - *in.acc_bias_m_s2).norm());
     largest = std::max(largest, in.acc_bias_m_s2->norm());

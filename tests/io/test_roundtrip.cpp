@@ -355,6 +355,9 @@ HandModel full_model() {
   fu.joints_q_neutral_deg[1] = Vec3d(2, 2, 2);
   u.fingers[static_cast<int>(Finger::kIndex)] = fu;
   u.fingers[static_cast<int>(Finger::kThumb)] = FingerUncertainty{};
+  u.intrinsics[kHandSensor].mag_hard_iron_ut = Vec3d(0.3, 0.25, 0.4);
+  u.intrinsics[kHandSensor].gyr_bias_rad_s = Vec3d(1e-4, 2e-4, 3e-4);
+  u.intrinsics[sensor_id(Finger::kIndex, 0)].acc_bias_m_s2 = Vec3d(0.02, 0.03, 0.04);
   m.uncertainty = u;
   FitReport fit;
   fit.method = "functional";
@@ -418,6 +421,13 @@ TEST(ModelYaml, RoundTripWithAllOptionalBlocks) {
   EXPECT_FALSE(fu->segments[0].q_seg_imu_deg.has_value());
   EXPECT_EQ(fu->segments[1].q_seg_imu_deg, Vec3d(1, 1, 1));
   EXPECT_EQ(fu->segments[2].p_seg_imu_mm, Vec3d(0.4, 0.4, 0.4));
+  ASSERT_EQ(r.uncertainty->intrinsics.size(), 2u);
+  const IntrinsicsUncertainty& hu = r.uncertainty->intrinsics.at(kHandSensor);
+  EXPECT_EQ(hu.mag_hard_iron_ut, Vec3d(0.3, 0.25, 0.4));
+  EXPECT_EQ(hu.gyr_bias_rad_s, Vec3d(1e-4, 2e-4, 3e-4));
+  EXPECT_FALSE(hu.acc_bias_m_s2.has_value());
+  EXPECT_EQ(r.uncertainty->intrinsics.at(sensor_id(Finger::kIndex, 0)).acc_bias_m_s2,
+            Vec3d(0.02, 0.03, 0.04));
   EXPECT_FALSE(fu->joints_q_neutral_deg[0].has_value());
   EXPECT_EQ(fu->joints_q_neutral_deg[1], Vec3d(2, 2, 2));
   EXPECT_TRUE(r.uncertainty->fingers[static_cast<int>(Finger::kThumb)].has_value());

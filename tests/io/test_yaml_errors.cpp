@@ -208,6 +208,25 @@ TEST(ModelYamlErrors, OptionalBlocks) {
                         "not_excited"));
   EXPECT_THAT(model_error(kModel + "intrinsics:\n  hand:\n    mag_soft_iron: [[1, 0], [0, 1]]\n"),
               HasSubstr("intrinsics.hand.mag_soft_iron = [[1, 0], [0, 1]]: expected a 3x3 matrix"));
+  // Intrinsics' standard deviations: strict keys, only for intrinsics the model carries.
+  const std::string with_hard_iron =
+      kModel + "intrinsics:\n  hand: {mag_hard_iron_ut: [1, 2, 3]}\n";
+  EXPECT_THAT(model_error(with_hard_iron +
+                          "uncertainty:\n  intrinsics:\n    hand: {mag_hard_iron: [1, 1, 1]}\n"),
+              HasSubstr("uncertainty.intrinsics.hand.mag_hard_iron: unknown key, expected one of: "
+                        "gyr_bias_rad_s, acc_bias_m_s2, mag_hard_iron_ut"));
+  EXPECT_THAT(model_error(with_hard_iron +
+                          "uncertainty:\n  intrinsics:\n    hand: {acc_bias_m_s2: [1, 1, 1]}\n"),
+              HasSubstr("uncertainty.intrinsics.hand.acc_bias_m_s2 = [1, 1, 1]: the model has "
+                        "no intrinsics.hand.acc_bias_m_s2"));
+  EXPECT_THAT(model_error(with_hard_iron +
+                          "uncertainty:\n  intrinsics:\n    wrist: {acc_bias_m_s2: [1, 1, 1]}\n"),
+              HasSubstr("uncertainty.intrinsics.wrist: unknown sensor"));
+  EXPECT_THAT(
+      model_error(with_hard_iron +
+                  "uncertainty:\n  intrinsics:\n    hand: {mag_hard_iron_ut: [1, -1, 1]}\n"),
+      HasSubstr("uncertainty.intrinsics.hand.mag_hard_iron_ut = [1, -1, 1]: standard deviations "
+                "must be >= 0"));
 }
 
 // --- recording.yaml ----------------------------------------------------------------------------

@@ -89,9 +89,18 @@ struct FingerUncertainty {
   std::array<SegmentUncertainty, kSegmentsPerFinger> segments{};
   std::array<std::optional<Vec3d>, kSegmentsPerFinger> joints_q_neutral_deg{};
 };
+/// Standard deviations of one IMU's fitted intrinsics (the `intrinsics` block's fields that have
+/// one; units as there).
+struct IntrinsicsUncertainty {
+  std::optional<Vec3d> gyr_bias_rad_s;
+  std::optional<Vec3d> acc_bias_m_s2;
+  std::optional<Vec3d> mag_hard_iron_ut;
+};
 struct ModelUncertainty {
   std::optional<Vec3d> hand_q_seg_imu_deg;
   std::array<std::optional<FingerUncertainty>, kNumFingers> fingers{};
+  /// Only for intrinsics the model carries.
+  std::map<SensorId, IntrinsicsUncertainty> intrinsics;
 };
 
 struct HandModel {
