@@ -52,10 +52,10 @@ struct ImuIntrinsics {
 
 /// Continuous-time noise parameters with Kalibr's names and units.
 struct ImuNoise {
-  double gyroscope_noise_density = 0.0;       ///< rad/s/√Hz
-  double gyroscope_random_walk = 0.0;         ///< rad/s²/√Hz
-  double accelerometer_noise_density = 0.0;   ///< m/s²/√Hz
-  double accelerometer_random_walk = 0.0;     ///< m/s³/√Hz
+  double gyroscope_noise_density = 0.0;      ///< rad/s/√Hz
+  double gyroscope_random_walk = 0.0;        ///< rad/s²/√Hz
+  double accelerometer_noise_density = 0.0;  ///< m/s²/√Hz
+  double accelerometer_random_walk = 0.0;    ///< m/s³/√Hz
 };
 
 /// Identification verdict for one fitted parameter.
@@ -64,15 +64,15 @@ enum class Verdict { kIdentified, kWeak, kNotExcited };
 struct ParameterVerdict {
   std::string parameter;  ///< key path, e.g. "fingers.index.joints.mcp.abduction_axis"
   Verdict verdict = Verdict::kIdentified;
-  std::string reason;     ///< plain words, e.g. "no abduction in the recording"
+  std::string reason;  ///< plain words, e.g. "no abduction in the recording"
 };
 
 /// The `fit` block: how a model was obtained.
 struct FitReport {
-  std::string method;                  ///< "functional", "paper", ...
-  std::vector<std::string> inputs;     ///< recording folders used
-  double residual_rms = 0.0;           ///< whitened residual RMS of the final solve
-  std::string solver_summary;          ///< Ceres BriefReport
+  std::string method;               ///< "functional", "paper", ...
+  std::vector<std::string> inputs;  ///< recording folders used
+  double residual_rms = 0.0;        ///< whitened residual RMS of the final solve
+  std::string solver_summary;       ///< Ceres BriefReport
   std::vector<ParameterVerdict> verdicts;
 };
 
