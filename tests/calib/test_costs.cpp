@@ -97,6 +97,8 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
   check(SegmentLengthPrior::Create(0.245, 2.3), {cp.data(), cc.data(), &L},
         {nullptr, nullptr, nullptr});
   check(TipLengthPrior::Create(0.097, 1.0), {&tip, &L}, {nullptr, nullptr});
+  check(NextCentreLateralPrior::Create(2.0), {cp.data(), cc.data(), jc.data(), x.data()},
+        {nullptr, nullptr, sphere, sphere});
   check(RootCentrePrior::Create(Vec3d(0, 0.22, 0), Vec3d(-0.12, 0, 0.26), Vec3d(2, 4, 3)),
         {x.data(), cm.data(), cp.data(), &L, &B}, {sphere, nullptr, nullptr, nullptr, nullptr});
   check(MiddleRootCentrePrior::Create(Vec3d(0, 0.23, 0), Vec3d(-0.12, 0, 0), Vec3d(2, 4, 3)),
@@ -236,6 +238,31 @@ TEST(Costs, LeverArmResidualVanishesAtTheJointCentre) {
     cb->Evaluate(ps, &r, nullptr);
     EXPECT_GT(std::abs(r), 1e-4);
   }
+}
+
+// The lateral prior is zero for a next centre on the segment's y axis and measures the x and z
+// components otherwise (in the segment frame built from the IMU's up direction and the axis).
+TEST(Costs, NextCentreLateralPriorMeasuresTheOffAxisPart) {
+  const Quatd q_imu_seg(Eigen::AngleAxisd(0.7, Vec3d(0.3, -0.5, 0.8).normalized()));
+  const Mat3d R = q_imu_seg.toRotationMatrix();  // columns: the segment's x, y, z in IMU axes
+  const Vec3d x = R.col(0), j = R.col(2);
+  const Vec3d c_prox(3.0, -11.0, 4.0);
+  std::unique_ptr<ceres::CostFunction> cost(NextCentreLateralPrior::Create(2.0));
+  const double* params[4];
+  double r[2];
+  const Vec3d on_axis = c_prox + 40.0 * R.col(1);
+  params[0] = on_axis.data();
+  params[1] = c_prox.data();
+  params[2] = j.data();
+  params[3] = x.data();
+  ASSERT_TRUE(cost->Evaluate(params, r, nullptr));
+  EXPECT_NEAR(r[0], 0.0, 1e-12);
+  EXPECT_NEAR(r[1], 0.0, 1e-12);
+  const Vec3d off = on_axis + 1.5 * R.col(0) - 3.0 * R.col(2);
+  params[0] = off.data();
+  ASSERT_TRUE(cost->Evaluate(params, r, nullptr));
+  EXPECT_NEAR(r[0], 1.5 / 2.0, 1e-12);
+  EXPECT_NEAR(r[1], -3.0 / 2.0, 1e-12);
 }
 
 }  // namespace

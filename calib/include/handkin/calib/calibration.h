@@ -61,6 +61,11 @@ struct FitOptions {
   double lever_sigma_m_s2 = 0.2;
   /// IMU origin off the plane of its hinge, mm (AxisOffsetPrior; MountingPrior's z).
   double axis_offset_sigma_mm = 3.0;
+  /// NextCentreLateralPrior: the distal joint centre's distance from the bone's long axis (the
+  /// segment's y), 1 sd per axis (x, z), mm. Anatomical joint centres lie within a few mm of
+  /// the bone's axis; without the prior the data leave the distal centre free along the
+  /// (nearly parallel) flexion axes. 0 adds no prior.
+  double next_centre_lateral_sigma_mm = 2.0;
   /// MountingPrior: board height over the joint axis and position along the bone, mm.
   std::array<double, 2> mounting_sigma_mm = {4.0, 10.0};
   /// NeutralPrior: spread of the flat-pose joint neutral about the population's splay, deg:

@@ -360,6 +360,35 @@ struct SegmentLengthPrior {
   double k_, s_;
 };
 
+/* The next joint centre near the bone's long axis (SPEC §2: next_centre_mm is "close to, but not
+ * exactly on, the y axis"). c_dist (the distal joint's centre) and c_prox (the segment's proximal
+ * joint centre) are both in the segment's IMU axes; with R_imu_seg from the segment's up
+ * direction x_c and flexion axis j_c, next_centre = R_imu_segᵀ (c_dist − c_prox), and
+ *
+ *   r = ( next_centre_x / σ, next_centre_z / σ )
+ *
+ * The data leave the distal centre's position along the flexion axes free (a point on the axis
+ * of a joint that only flexes is anywhere on that axis, and the proximal joint's axis is nearly
+ * parallel to the distal one's); this prior holds it at the population's spread.
+ */
+struct NextCentreLateralPrior {
+  explicit NextCentreLateralPrior(double sigma_mm) : s_(sigma_mm) {}
+  template <typename T>
+  bool operator()(const T* c_dist, const T* c_prox, const T* j_c, const T* x_c, T* r) const {
+    const Eigen::Map<const Vec3<T>> cd(c_dist), cp(c_prox), jc(j_c), xc(x_c);
+    const Mat3<T> R_imu_seg = segment_axes_in_imu<T>(xc, jc);
+    const Vec3<T> d = cd - cp;
+    r[0] = R_imu_seg.col(0).dot(d) / T(s_);
+    r[1] = R_imu_seg.col(2).dot(d) / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double sigma_mm) {
+    return new ceres::AutoDiffCostFunction<NextCentreLateralPrior, 2, 3, 3, 3, 3>(
+        new NextCentreLateralPrior(sigma_mm));
+  }
+  double s_;
+};
+
 /* Fingertip length (joint centre to tip, a scalar parameter ℓ, mm) against the regression:
  *
  *   r = ( ℓ - k L ) / σ
