@@ -222,10 +222,9 @@ struct Refinement {
           problem.AddResidualBlock(SegmentLengthPrior::Create(coef, len_sd), nullptr,
                                    p.c_p[i + 1].data(), p.c_c[i].data(), &p.L);
           if (o.next_centre_lateral_sigma_mm > 0.0)
-            problem.AddResidualBlock(
-                NextCentreLateralPrior::Create(o.next_centre_lateral_sigma_mm), nullptr,
-                p.c_p[i + 1].data(), p.c_c[i].data(), p.j_c[i].data(),
-                p.x[sensor_id(f, k)].data());
+            problem.AddResidualBlock(NextCentreLateralPrior::Create(o.next_centre_lateral_sigma_mm),
+                                     nullptr, p.c_p[i + 1].data(), p.c_c[i].data(), p.j_c[i].data(),
+                                     p.x[sensor_id(f, k)].data());
         } else {
           add_block(&p.tip_mm[fi], 1);
           problem.AddResidualBlock(TipLengthPrior::Create(coef, len_sd), nullptr, &p.tip_mm[fi],
