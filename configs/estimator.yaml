@@ -40,6 +40,7 @@ finger:   # one relative-orientation filter per finger and thumb (estimator/.../
   mcp_abd_sigma_deg: 10.0               # weak prior abduction = 0 at the finger and thumb MCP (handkin; the paper leaves it free; chosen among 10/20 on simulated seeds 1-5, docs/estimator.md), deg (<= 0: off)
   magfree_abd_sigma_deg: 10.0           # the same for a finger without a magnetometer pair (chosen among 2/5/10/20, magnetometer-free study), deg (<= 0: off)
   mcp_abd_huber_deg: 10.0               # Huber threshold of both: beyond it the variance grows as sigma^2 |abd| / k (chosen among 5/10 on seeds 1-5, docs/estimator.md), deg (<= 0: off)
+  constraint_sigma_per_flex: 0.0        # the pronation rows above (and the CMC's, when on) get the variance (this * flex)^2, flex the joint's flexion in rad: real joints pronate with the flexion (handkin), rad per rad (>= 0; 0: off). Off by default: 1.0 improves mold_repeat 2.37 -> 2.09 deg and flat_repeat, flexion, pinch on simulated seeds 1-5 but takes magnetometer-free flat_repeat to +24 % (target 20 %) and rapid -5 points (docs/estimator.md)
   rest_gyr_rad_s: 0.05                  # zero-rate update when the hand filter says rest and every finger |gyr - b| < this, rad/s (<= 0: off; the hand filter's rest_gyr_rad_s)
   rest_min_s: 0.2                       # ... for this long, s (about the hand filter's rest_min_s)
   rest_rate_sigma_rad_s: 0.02           # 1-sigma of one zero-rate sample, rad/s (white noise of one 200 Hz sample 0.007 rad/s, plus the motion a resting hand may still have)

@@ -4,10 +4,14 @@
 //
 //   estimator_accuracy [--seeds N] [--first-seed S] [--protocols a,b,...]
 //                      [--variant normal|magfree|disturb] [--duration-s S] [--config FILE]
-//                      [--detail] [--dump DIR] [--ideal-joints] [--no-noise] [--trace-bias]
+//                      [--detail] [--phases] [--dump DIR] [--ideal-joints] [--no-noise]
+//                      [--trace-bias]
 //
 // --detail prints, per trial, the worst joint angles of the repeatability protocols (estimated and
 // reference range), the per-cycle PIP ranges of rapid and the per-contact distances of pinch.
+// --phases (implies --detail) adds, for the six worst angles of the repeatability protocols, the
+// error est - ref of each phase's value and its drift inside the phase (error over the last
+// quarter of the trimmed phase minus the error over its first quarter).
 // --trace-bias prints every finger's gyroscope-bias estimates every 5 s (the truth model carries
 // the simulated turn-on biases, so they should stay near zero).
 // --dump writes the estimates and the reference of each trial to DIR (CSV) for a closer look.
@@ -57,7 +61,7 @@ double metric(const std::vector<eval::Metric>& m, const std::string& name) {
   return std::nan("");
 }
 
-void print_detail(const std::string& protocol, const eval::Trial& trial) {
+void print_detail(const std::string& protocol, const eval::Trial& trial, bool phases) {
   const auto& ref = *trial.ref;
   if (protocol == "flat_repeat" || protocol == "mold_repeat") {
     const auto w =
@@ -79,6 +83,40 @@ void print_detail(const std::string& protocol, const eval::Trial& trial) {
     for (std::size_t i = 0; i < std::min<std::size_t>(10, v.size()); ++i)
       std::printf("  %s", v[i].second.c_str());
     std::printf("\n");
+    if (!phases) return;
+    // Per phase of the worst angles: the error est - ref of the phase's value (the metric's
+    // 20 %-trimmed mean), and the drift inside the phase (error over the last quarter of the
+    // trimmed window minus the error over its first quarter).
+    std::vector<eval::TimeWindow> first, last;
+    for (const auto& x : w) {
+      const std::int64_t len = x.end_ns - x.begin_ns;
+      first.push_back({x.begin_ns + len / 10, x.begin_ns + len * 7 / 20});
+      last.push_back({x.end_ns - len * 7 / 20, x.end_ns - len / 10});
+    }
+    const auto ef = eval::repeatability(trial.est, first, 0.0);
+    const auto el = eval::repeatability(trial.est, last, 0.0);
+    const auto rf = eval::repeatability(ref, first, 0.0);
+    const auto rl = eval::repeatability(ref, last, 0.0);
+    if (!ef || !el || !rf || !rl) return;
+    auto find = [](const eval::RepeatabilityResult& r, const std::string& c) {
+      for (const auto& a : r.angles)
+        if (a.column == c) return &a;
+      return static_cast<const eval::AngleRepeatability*>(nullptr);
+    };
+    for (std::size_t i = 0; i < std::min<std::size_t>(6, v.size()); ++i) {
+      const std::string col = v[i].second.substr(0, v[i].second.find(' '));
+      const auto *a = find(*re, col), *b = find(*rr, col), *af = find(*ef, col),
+                 *al = find(*el, col), *bf = find(*rf, col), *bl = find(*rl, col);
+      if (!a || !b || !af || !al || !bf || !bl) continue;
+      std::printf("      %-16s err/phase:", col.c_str());
+      for (std::size_t k = 0; k < a->phase_values_deg.size(); ++k)
+        std::printf(" %+5.1f", a->phase_values_deg[k] - b->phase_values_deg[k]);
+      std::printf("  | drift:");
+      for (std::size_t k = 0; k < af->phase_values_deg.size(); ++k)
+        std::printf(" %+5.1f", (al->phase_values_deg[k] - bl->phase_values_deg[k]) -
+                                   (af->phase_values_deg[k] - bf->phase_values_deg[k]));
+      std::printf("\n");
+    }
   } else if (protocol == "rapid") {
     const auto d = eval::dynamic_range(trial.est, ref, trial.alignment);
     if (!d) return;
@@ -102,7 +140,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> protocols = {"flexion",     "circles",     "pinch",
                                         "flat_repeat", "mold_repeat", "rapid"};
   std::string variant = "normal", config, dump;
-  bool detail = false, ideal_joints = false, no_noise = false, trace_bias = false;
+  bool detail = false, phases = false, ideal_joints = false, no_noise = false, trace_bias = false;
   double duration_s = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -125,6 +163,8 @@ int main(int argc, char** argv) {
       no_noise = true;
     else if (a == "--detail")
       detail = true;
+    else if (a == "--phases")
+      detail = phases = true;
     else if (a == "--trace-bias")
       trace_bias = true;
     else if (a == "--dump")
@@ -210,7 +250,7 @@ int main(int argc, char** argv) {
           variant.c_str(), protocol.c_str(), seed, key_metric(protocol), k, tip_sum / tip_n,
           metric(m, "index_tip_rms_norm_mm"), metric(m, "thumb_tip_rms_norm_mm"),
           metric(m, "joint_rms_mean_deg"), metric(m, "gyr_saturated_share"), dur / run_s);
-      if (detail) print_detail(protocol, trial);
+      if (detail) print_detail(protocol, trial, phases);
       if (!dump.empty()) {
         std::filesystem::create_directories(dump);
         const std::string base =

@@ -63,6 +63,7 @@ std::vector<Entry> entries(EstimatorParams& p) {
   num("finger", "mcp_abd_sigma_deg", &f.mcp_abd_sigma_deg, R::kAny);
   num("finger", "magfree_abd_sigma_deg", &f.magfree_abd_sigma_deg, R::kAny);
   num("finger", "mcp_abd_huber_deg", &f.mcp_abd_huber_deg, R::kAny);
+  num("finger", "constraint_sigma_per_flex", &f.constraint_sigma_per_flex, R::kNonNegative);
   num("finger", "rest_gyr_rad_s", &f.rest_gyr_rad_s, R::kAny);
   num("finger", "rest_min_s", &f.rest_min_s, R::kNonNegative);
   num("finger", "rest_rate_sigma_rad_s", &f.rest_rate_sigma_rad_s, R::kPositive);

@@ -578,6 +578,8 @@ void FingerFilter::constraint_updates_() {
   for (int j = 0; j < 3; ++j) {
     Mat3d Ha;
     const Vec3d ang = joint_angle_model(g_.q_neutral[j], s_.q[j], &Ha);
+    // The pronation constraints' error grows with the flexion (pronation coupled to it).
+    const double flex_var = std::pow(p_.constraint_sigma_per_flex * ang(0), 2);
     const bool ip = (j == 2) || (j == 1 && !g_.thumb);
     if (!ip) {
       if (abd_prior && ((j == 0) != g_.thumb)) {  // finger MCP, thumb MCP (not the CMC)
@@ -592,13 +594,13 @@ void FingerFilter::constraint_updates_() {
       if (sigma_deg <= 0.0) continue;
       H.block<1, 3>(m, 3 * j) = Ha.row(2);
       y(m) = -ang(2);
-      var(m++) = std::pow(sigma_deg * kRadPerDeg, 2);
+      var(m++) = std::pow(sigma_deg * kRadPerDeg, 2) + flex_var;
     } else {
       H.block<2, 3>(m, 3 * j) = Ha.bottomRows<2>();
       y(m) = -ang(1);
       var(m++) = std::pow(p_.ip_abd_sigma_deg * kRadPerDeg, 2);
       y(m) = -ang(2);
-      var(m++) = std::pow(p_.ip_pro_sigma_deg * kRadPerDeg, 2);
+      var(m++) = std::pow(p_.ip_pro_sigma_deg * kRadPerDeg, 2) + flex_var;
     }
   }
   auto run = [&](auto tag) {

@@ -74,6 +74,11 @@ TEST(EstimatorParams, UnknownMissingAndBadValuesAreErrorsWithTheirPath) {
   EXPECT_NE(with("mcp_abd_huber_deg", "[1]").find("finger.mcp_abd_huber_deg"), std::string::npos);
   EXPECT_EQ(with("mcp_abd_huber_deg", "0"), "");  // 0: plain Gaussian prior
   EXPECT_EQ(with("rest_gyr_rad_s", "0"), "");     // 0: no zero-rate update
+  EXPECT_NE(
+      with("constraint_sigma_per_flex", "-0.5").find("finger.constraint_sigma_per_flex = -0.5"),
+      std::string::npos);
+  EXPECT_NE(with("constraint_sigma_per_flex", "-0.5").find("must be >= 0"), std::string::npos);
+  EXPECT_EQ(with("constraint_sigma_per_flex", "1"), "");
 
   EXPECT_NE(error_of("format: other\n").find("format"), std::string::npos);
   EXPECT_NE(error_of("[1, 2").find("not valid YAML"), std::string::npos);

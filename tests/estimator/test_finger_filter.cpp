@@ -286,6 +286,42 @@ TEST(FingerFilter, MagnetometerFreeAbductionPriorPullsTheMcpTowardTheNeutral) {
   EXPECT_EQ(a.q_parent_child()[0].coeffs(), b.q_parent_child()[0].coeffs());
 }
 
+// constraint_sigma_per_flex: the PIP is flexed 60 deg with a 3 deg pronation error and nothing
+// but the constraints acts (no accelerometer, no rotation). One constraint update pulls the
+// pronation toward 0 by about P / (P + var): with the default 1 rad/rad the pronation
+// constraint's sigma grows from 10 to about 61 deg at 60 deg of flexion, so the pull is many times
+// weaker; at the neutral (no flexion) the parameter changes nothing, bitwise.
+TEST(FingerFilter, ConstraintSigmaGrowsWithTheFlexion) {
+  // The pull toward 0 of a 3 deg error of angle k (1: abduction, 2: pronation) at the PIP.
+  auto pull = [](double per_flex, double flex_deg, int k = 2) {
+    FingerFilterParams p;
+    p.constraint_sigma_per_flex = per_flex;
+    p.constraints_every_instant = true;  // constraints without accelerometers
+    FingerFilter f(FingerGeometry{}, p);
+    f.step(rest_input(0));
+    FingerFilterState st = f.state();
+    CardanZXY<double> c;
+    c.flex = flex_deg * kRadPerDeg;
+    (k == 1 ? c.abd : c.pro) = 3.0 * kRadPerDeg;
+    st.q[1] = Quatd(from_cardan_zxy(c));
+    f.set_state(st);
+    FingerInput in = rest_input(5'000'000);
+    in.has_acc.fill(false);
+    f.step(in);
+    const Quatd& q = f.q_parent_child()[1];
+    return 3.0 -
+           FingerFilter::joint_angle_model(f.geometry().q_neutral[1], q, nullptr)(k) * kDegPerRad;
+  };
+  const double without = pull(0.0, 60.0), with = pull(1.0, 60.0);
+  EXPECT_GT(without, 0.3);         // about P / (P + var) = 25 / 125 of 3 deg: 0.6 deg
+  EXPECT_LT(with, 0.2 * without);  // about 25 / (25 + 100 + 3600): 0.02 deg
+  EXPECT_GT(with, 0.0);
+  EXPECT_EQ(pull(1.0, 0.0), pull(0.0, 0.0));
+  // Only the pronation rows: an abduction error is pulled the same with and without.
+  EXPECT_GT(pull(0.0, 60.0, 1), 0.3);
+  EXPECT_NEAR(pull(1.0, 60.0, 1), pull(0.0, 60.0, 1), 0.02);
+}
+
 // A covariance gone bad (here: negative) makes S not positive definite: the update is skipped
 // and counted, the state stays finite instead of taking a gain from a meaningless inverse.
 TEST(FingerFilter, SkipsAnUpdateWhoseInnovationCovarianceIsNotPositive) {

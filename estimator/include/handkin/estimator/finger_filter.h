@@ -42,9 +42,10 @@
 //  - joint constraints (eq. 29-32) as pseudo-measurements in the neutral-compensated frames of
 //    SPEC §2: R = R_neutral^T R_j = Rz(flex) Rx(abd) Ry(pro); MCP (and thumb MCP): pro = 0;
 //    PIP, DIP, thumb IP: abd = 0 and pro = 0; thumb CMC: pro = 0 with a loose sigma (off by
-//    default). d(flex, abd, pro)/d dtheta = E^-1 with E the body-rate matrix of the Z-X-Y sequence.
-//    Also (handkin) abd = 0 at the MCP of a finger and of the thumb, a weak prior with its own
-//    sigma when the finger has no magnetometer pair (the abduction row of E^-1).
+//    default). The pronation rows' sigma grows with the joint's flexion (handkin). d(flex, abd,
+//    pro)/d dtheta = E^-1 with E the body-rate matrix of the Z-X-Y sequence. Also (handkin) abd = 0
+//    at the MCP of a finger and of the thumb, a weak prior with its own sigma when the finger has
+//    no magnetometer pair (the abduction row of E^-1).
 //  - zero-rate update at rest (handkin): when the hand filter reports rest and every gyroscope
 //    of the finger has been still for rest_min_s, y = gyr_s - b_s, H = I on b_s.
 //  - the magnetometer pair is also rejected while (and mag_reject_hold_s after) the hand
@@ -138,6 +139,21 @@ struct FingerFilterParams {
   /// abducted far from the neutral (the index's +-20 deg circles) is pulled less, while the
   /// drift it is there for (a few degrees) sees the full prior.
   double mcp_abd_huber_deg = 10.0;
+  /// Pronation constraint error that grows with the flexion (handkin; the paper's constraints
+  /// have a fixed sigma): the pronation rows (MCP, PIP, DIP, thumb MCP and IP; the thumb CMC when
+  /// on) get the variance (constraint_sigma_per_flex * flex)^2 added, flex the joint's estimated
+  /// flexion (rad), so their sigma grows by this many rad per rad of flexion (-). Real joints
+  /// pronate with the flexion (coupled pronation, flexion axes tilted against the model's), so
+  /// "pronation = 0" is wrong by an amount that grows with the flexion; applied at 100 Hz that
+  /// biased pseudo-measurement overrules the gyroscopes in the direction no accelerometer pair
+  /// sees (a rotation about gravity), sets a different flexion split between MCP, PIP and DIP at
+  /// each orientation of a flexed hand (mold_repeat) and builds up errors in every flexed pose
+  /// that the flat hand must undo (flat_repeat). At the neutral the constraints keep their full
+  /// sigma. 0: off, the default: 1 (best of 0.5 / 1 / 2; 0.2 / 0.5 / 1 / 2 with the abduction
+  /// rows too were worse) improves mold_repeat, flat_repeat, flexion and pinch on simulated seeds
+  /// 1-5 but takes the magnetometer-free flat_repeat to +24 % of the (improved) figure with
+  /// magnetometers, over the 20 % target, and costs rapid 5 points (docs/estimator.md).
+  double constraint_sigma_per_flex = 0.0;
   // --- zero-rate update at rest (handkin; the paper estimates the biases from the pairs) ---
   /// Rest of the finger: the hand filter reports rest (FingerInput::hand_at_rest) and every
   /// gyroscope of the finger has read |gyr - b| < rest_gyr_rad_s for rest_min_s. At rest each
