@@ -4,6 +4,7 @@
 //                    [--functional-only | --paper-only] [--acc-bias-sigma S]
 // --acc-bias-sigma S: FitOptions::acc_bias_sigma_m_s2 (0: accelerometer biases not fitted).
 // --max-samples N: FitOptions::max_samples_per_joint.
+// --tissue-drift-sigma S: FitOptions::tissue_drift_sigma (0: the tissue drift is not fitted).
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
 // --systematic-only bias|acc|gyr|tissue: that systematic term (with the bias term, which the
 // accelerometer offset's prior sets) and no other.
@@ -229,6 +230,7 @@ int main(int argc, char** argv) {
   bool noise = true, ideal_joints = false, paper_too = true, functional_too = true;
   double acc_bias_sigma = calib::FitOptions{}.acc_bias_sigma_m_s2;
   int max_samples = calib::FitOptions{}.max_samples_per_joint;
+  double tissue_drift_sigma = calib::FitOptions{}.tissue_drift_sigma;
   bool systematic = calib::FitOptions{}.systematic_in_covariance;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
@@ -244,6 +246,8 @@ int main(int argc, char** argv) {
       functional_too = false;
     } else if (std::strcmp(argv[i], "--acc-bias-sigma") == 0 && i + 1 < argc) {
       acc_bias_sigma = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--tissue-drift-sigma") == 0 && i + 1 < argc) {
+      tissue_drift_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--no-systematic") == 0) {
       systematic = false;
     } else if (std::strcmp(argv[i], "--systematic-only") == 0 && i + 1 < argc) {
@@ -286,6 +290,7 @@ int main(int argc, char** argv) {
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
       fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
       fo.max_samples_per_joint = max_samples;
+      fo.tissue_drift_sigma = tissue_drift_sigma;
       fo.systematic_in_covariance = systematic;
       if (!only.empty()) {
         // The bias term is the one acc_bias_sigma_m_s2 gives where no offset is fitted; it

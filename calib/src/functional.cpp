@@ -162,13 +162,20 @@ struct Refinement {
         } else {
           problem.SetParameterBlockConstant(&p.pro_per_flex[i]);
         }
+        add_block(&p.tissue_drift[i], 1);
+        if (J.relative.size() >= kMinHingeSamples && o.tissue_drift_sigma > 0) {
+          problem.AddResidualBlock(CouplingPrior::Create(o.tissue_drift_sigma), nullptr,
+                                   &p.tissue_drift[i]);
+        } else {
+          problem.SetParameterBlockConstant(&p.tissue_drift[i]);
+        }
         if (J.relative.size() >= kMinHingeSamples) {
           relative_hinge[i] = true;
           for (const RelativeSample& h : J.relative)
             hinge_ids[i].push_back(problem.AddResidualBlock(
                 RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
                 new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
-                p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i]));
+                p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i], &p.tissue_drift[i]));
           problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, p.x[par].data(),
                                    p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(),
                                    &p.pro_per_flex[i]);
@@ -386,7 +393,8 @@ Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const dou
       for (std::size_t n = 0; n < J.relative.size(); ++n) {
         const RelativeSample& h = J.relative[n];
         const Vec3d g =
-            coupled_axis<double>(p.x[ch], p.j_c[i], p.pro_per_flex[i], h.phi).normalized();
+            coupled_axis<double>(p.x[ch], p.j_c[i], p.pro_per_flex[i], h.phi, p.tissue_drift[i])
+                .normalized();
         const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
         const double w = 1.0 / std::sqrt(1.0 + u.cross(g).squaredNorm() / (sg * sg) / cauchy2);
         const Mat3d A_w = -w * skew(g) / sg;
@@ -716,8 +724,9 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           const Mat3d R0 = flat_R0(p, i);
           std::vector<double> second;
           for (const RelativeSample& h : js[i].relative) {
-            const Vec3d g =
-                coupled_axis<double>(p.x[i + 1], p.j_c[i], p.pro_per_flex[i], h.phi).normalized();
+            const Vec3d g = coupled_axis<double>(p.x[i + 1], p.j_c[i], p.pro_per_flex[i], h.phi,
+                                                 p.tissue_drift[i])
+                                .normalized();
             const Vec3d e1 = g.unitOrthogonal(), e2 = g.cross(e1);
             const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
             eh.push_back(u.dot(e1));

@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "handkin/calib/costs.h"
 #include "handkin/calib/intrinsics.h"
@@ -105,13 +106,13 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
   check(MountingPrior::Create(8.0, 0.5, 0.245, Vec3d(4, 10, 3)),
         {cc.data(), jc.data(), x.data(), &L}, {nullptr, sphere, sphere, nullptr});
   // The relative-rate costs (strapdown rotations Δ as matrices) and the neutral prior.
-  double cpl = 0.04;
+  double cpl = 0.04, drift = -0.03;
   Vec3d xc = (x + 0.2 * rnd(rng)).normalized(), ac = (xc + 0.1 * rnd(rng)).normalized();
   const Mat3d Dp = Quatd(Eigen::AngleAxisd(0.8, rnd(rng).normalized())).toRotationMatrix();
   const Mat3d Dc = Quatd(Eigen::AngleAxisd(1.3, rnd(rng).normalized())).toRotationMatrix();
   check(RelativeHingeCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dc, 0.6, 0.05),
-        {x.data(), xc.data(), jp.data(), jc.data(), &cpl},
-        {sphere, sphere, sphere, sphere, nullptr});
+        {x.data(), xc.data(), jp.data(), jc.data(), &cpl, &drift},
+        {sphere, sphere, sphere, sphere, nullptr, nullptr});
   check(UniversalJointCost::Create(Dp, Dc, 0.01),
         {x.data(), xc.data(), jp.data(), jc.data(), &cpl, ac.data()},
         {sphere, sphere, sphere, sphere, nullptr, sphere});
@@ -156,47 +157,99 @@ TEST(Costs, HingeResidualVanishesForAHinge) {
   EXPECT_GT(wrong, 1e-2);
 }
 
-TEST(Costs, RelativeHingeResidualVanishesForACoupledHinge) {
-  // A joint R_p_c(φ) = R0 Rot(f, φ) Ry(c φ) in IMU axes (segment = IMU frame here, x up), both
-  // IMUs turning in space: the residual vanishes for the true f, c, R0 and not for c = 0.
-  std::mt19937 rng(9);
-  const Vec3d x_c = Vec3d::UnitX();
-  const Vec3d f = Vec3d(0.06, 0.0, 1.0).normalized();
-  const double c = 0.05;
-  const Vec3d y = segment_axes_in_imu<double>(x_c, f).col(1);
-  const Quatd q0(Eigen::AngleAxisd(0.05, Vec3d::UnitX()));  // neutral: about the common up
-  const Vec3d x_p = q0 * x_c;
-  Vec3d xp = x_p, xc = x_c, jc = f, jp = q0 * coupled_axis<double>(x_c, f, c, 0.0);
-  double cpl = c, zero = 0.0;
-  auto joint = [&](double phi) {
-    return Quatd(Eigen::AngleAxisd(phi, f)) * Quatd(Eigen::AngleAxisd(c * phi, y));
-  };
-  double worst = 0.0, uncoupled = 0.0;
-  for (int i = 0; i < 40; ++i) {
-    const double t = 0.05 * i, h = 1e-6;
-    auto phi = [](double s) { return 1.2 * std::sin(1.3 * s); };
-    auto q_G_p = [&](double s) {  // the parent turns in space
-      return Quatd(Eigen::AngleAxisd(0.7 * s, Vec3d(0.3, 0.5, 0.8).normalized()));
-    };
-    auto q_G_c = [&](double s) { return q_G_p(s) * q0 * joint(phi(s)); };
-    auto rate = [&](auto q_of) {
-      return Vec3d(quat_log<double>(q_of(t - h).conjugate() * q_of(t + h)) / (2 * h));
-    };
-    const Vec3d w_p = rate(q_G_p), w_c = rate(q_G_c);
-    const Mat3d Dp = (q_G_p(0).conjugate() * q_G_p(t)).toRotationMatrix();
-    const Mat3d Dc = (q_G_c(0).conjugate() * q_G_c(t)).toRotationMatrix();
-    std::unique_ptr<ceres::CostFunction> cost(
-        RelativeHingeCost::Create(w_c, Dp * w_p, Dc, phi(t), 1.0));
-    double r[3];
-    const double* ps[5] = {xp.data(), xc.data(), jp.data(), jc.data(), &cpl};
-    cost->Evaluate(ps, r, nullptr);
-    worst = std::max(worst, Vec3d(r[0], r[1], r[2]).norm());
-    const double* qs[5] = {xp.data(), xc.data(), jp.data(), jc.data(), &zero};
-    cost->Evaluate(qs, r, nullptr);
-    uncoupled = std::max(uncoupled, Vec3d(r[0], r[1], r[2]).norm());
+/// A joint R_p_c(φ) = R0 Rot(f, φ) Ry(c φ) Rx(e φ) in IMU axes (segment = IMU frame here, x up;
+/// e: the child IMU turning on its segment about x as the joint flexes, soft tissue), both IMUs
+/// turning in space; relative-rate samples at t = 0.05 i, i < n.
+struct TissueJoint {
+  Vec3d x_c = Vec3d::UnitX();
+  Vec3d f = Vec3d(0.06, 0.0, 1.0).normalized();
+  double c = 0.05, e = 0.03;
+  Quatd q0{Eigen::AngleAxisd(0.05, Vec3d::UnitX())};  // neutral: about the common up
+  Vec3d y() const { return segment_axes_in_imu<double>(x_c, f).col(1); }
+  Vec3d x_p() const { return q0 * x_c; }
+  Vec3d j_p() const { return q0 * coupled_axis<double>(x_c, f, c, 0.0); }
+  static double phi(double s) { return 1.2 * std::sin(1.3 * s); }
+  Quatd joint(double p) const {
+    return Quatd(Eigen::AngleAxisd(p, f)) * Quatd(Eigen::AngleAxisd(c * p, y())) *
+           Quatd(Eigen::AngleAxisd(e * p, Vec3d::UnitX()));
   }
-  EXPECT_LT(worst, 1e-6);
-  EXPECT_GT(uncoupled, 1e-3);
+  Quatd q_G_p(double s) const {  // the parent turns in space
+    return Quatd(Eigen::AngleAxisd(0.7 * s, Vec3d(0.3, 0.5, 0.8).normalized()));
+  }
+  Quatd q_G_c(double s) const { return q_G_p(s) * q0 * joint(phi(s)); }
+  std::vector<ceres::CostFunction*> costs(int n) const {
+    std::vector<ceres::CostFunction*> out;
+    for (int i = 0; i < n; ++i) {
+      const double t = 0.05 * i, h = 1e-6;
+      auto rate = [&](auto q_of) {
+        return Vec3d(quat_log<double>(q_of(t - h).conjugate() * q_of(t + h)) / (2 * h));
+      };
+      const Vec3d w_p = rate([&](double s) { return q_G_p(s); });
+      const Vec3d w_c = rate([&](double s) { return q_G_c(s); });
+      const Mat3d Dp = (q_G_p(0).conjugate() * q_G_p(t)).toRotationMatrix();
+      const Mat3d Dc = (q_G_c(0).conjugate() * q_G_c(t)).toRotationMatrix();
+      out.push_back(RelativeHingeCost::Create(w_c, Dp * w_p, Dc, phi(t), 1.0));
+    }
+    return out;
+  }
+};
+
+TEST(Costs, RelativeHingeResidualVanishesForACoupledHinge) {
+  // The residual vanishes for the true f, c, e, R0 and not with c = 0 or e = 0.
+  for (const double e : {0.0, 0.03}) {
+    TissueJoint J;
+    J.e = e;
+    Vec3d xp = J.x_p(), xc = J.x_c, jc = J.f, jp = J.j_p();
+    double cpl = J.c, drift = J.e, zero = 0.0;
+    double worst = 0.0, uncoupled = 0.0, no_drift = 0.0;
+    for (ceres::CostFunction* raw : J.costs(40)) {
+      std::unique_ptr<ceres::CostFunction> cost(raw);
+      double r[3];
+      const double* ps[6] = {xp.data(), xc.data(), jp.data(), jc.data(), &cpl, &drift};
+      cost->Evaluate(ps, r, nullptr);
+      worst = std::max(worst, Vec3d(r[0], r[1], r[2]).norm());
+      const double* qs[6] = {xp.data(), xc.data(), jp.data(), jc.data(), &zero, &drift};
+      cost->Evaluate(qs, r, nullptr);
+      uncoupled = std::max(uncoupled, Vec3d(r[0], r[1], r[2]).norm());
+      const double* ds[6] = {xp.data(), xc.data(), jp.data(), jc.data(), &cpl, &zero};
+      cost->Evaluate(ds, r, nullptr);
+      no_drift = std::max(no_drift, Vec3d(r[0], r[1], r[2]).norm());
+    }
+    EXPECT_LT(worst, 1e-6) << "e = " << e;
+    EXPECT_GT(uncoupled, 1e-3) << "e = " << e;
+    if (e != 0.0) {
+      EXPECT_GT(no_drift, 1e-3);
+    }
+  }
+}
+
+TEST(Costs, RelativeHingeRecoversTheTissueDrift) {
+  // Noise-free samples of a joint whose child IMU turns on its segment by e φ about x: a
+  // least-squares fit from perturbed axes, c = 0 and e = 0 recovers c, e and the child's axis
+  // (the ups are held: the flat pose gives them).
+  TissueJoint J;
+  Vec3d xp = J.x_p(), xc = J.x_c;
+  Vec3d jc = (J.f + Vec3d(0.0, 0.05, -0.02)).normalized();
+  Vec3d jp = (J.j_p() + Vec3d(0.02, -0.04, 0.0)).normalized();
+  double cpl = 0.0, drift = 0.0;
+  ceres::Problem problem;
+  for (ceres::CostFunction* cost : J.costs(60))
+    problem.AddResidualBlock(cost, nullptr, xp.data(), xc.data(), jp.data(), jc.data(), &cpl,
+                             &drift);
+  problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, xp.data(), xc.data(),
+                           jp.data(), jc.data(), &cpl);
+  problem.SetParameterBlockConstant(xp.data());
+  problem.SetParameterBlockConstant(xc.data());
+  problem.SetManifold(jp.data(), new ceres::SphereManifold<3>());
+  problem.SetManifold(jc.data(), new ceres::SphereManifold<3>());
+  ceres::Solver::Options so;
+  so.max_num_iterations = 200;
+  so.function_tolerance = so.gradient_tolerance = so.parameter_tolerance = 1e-16;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  EXPECT_NEAR(drift, J.e, 1e-6) << summary.BriefReport();
+  EXPECT_NEAR(cpl, J.c, 1e-6);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(jc.normalized().dot(J.f)))), 1e-6);
 }
 
 TEST(Costs, LeverArmResidualVanishesAtTheJointCentre) {

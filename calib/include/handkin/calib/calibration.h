@@ -69,6 +69,11 @@ struct FitOptions {
   /// Prior sd of each joint's pronation per flexion (rad/rad, coupled_axis() in costs.h); 0
   /// fits fixed hinges.
   double coupling_sigma = 0.1;
+  /// Prior sd of each joint's soft-tissue azimuth drift per flexion (rad/rad, e of
+  /// coupled_axis() in costs.h: the IMUs turning on their segments about x as the joint flexes);
+  /// 0 (default) leaves it out (held at 0): fitted with 0.022 it made the simulated study's
+  /// rotations worse (docs/calibration.md, "Soft tissue").
+  double tissue_drift_sigma = 0.0;
   /// Samples where neither IMU of a joint turns faster than this carry no information (rad/s).
   double min_motion_rad_s = 0.3;
   /// At most this many samples per joint and residual kind (evenly spread over the recording).

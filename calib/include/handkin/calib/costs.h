@@ -148,17 +148,36 @@ Mat3<T> triad(const Vec3<T>& x_in, const Vec3<T>& j) {
  *   g(φ) = Ry(-c φ) f + c y,     y = z × x, z = f ⊥ x          (g(0) = f + c y)
  * A fixed hinge fit would take g for the flexion axis and tilt z about x by c; c shows as the
  * drift of g with φ. Returns g(φ) in the child IMU's axes (f = j_c, x = x_c there).
+ *
+ * Soft tissue (optional e, rad/rad): an IMU that turns on its segment by t φ (t in its axes, per
+ * radian of this joint's flexion; the parent's, t_p, counts with a minus sign) adds to the
+ * relative rate, to first order in t and φ, φ̇ (d - φ d × z) with d = t_c - t_p (child axes).
+ * By components in the segment's axes: d_z only scales φ̇ (the residual u × ĝ does not see it);
+ * d_y is exactly the coupling's signature (constant d_y y, drift -φ d_y x): inseparable from c,
+ * and harmless for z since c absorbs it; d_x gives a constant d_x x, a tilt toward the up that
+ * z = f ⊥ x and triad() ignore, and a drift of the axis's azimuth about x, +φ d_x y, which a
+ * fixed axis averages into a rotation of z about x. e models d_x: the child turning by e φ
+ * about its x as well, R = Rot(f, φ) Ry(c φ) Rx(e φ), turns about
+ *   g(φ) = Rx(-e φ) (Ry(-c φ) f + c y) + e x          (exact for that R; e = 0: as above)
+ * The flat-pose quantities (R0, the elevation) take e = 0: the tissue has not moved there.
  */
 template <typename T>
-Vec3<T> coupled_axis(const Vec3<T>& x_c, const Vec3<T>& j_c, const T& c, double phi) {
+Vec3<T> coupled_axis(const Vec3<T>& x_c, const Vec3<T>& j_c, const T& c, double phi, const T& e) {
   using std::cos;
   using std::sin;
   const Mat3<T> R = segment_axes_in_imu<T>(x_c, j_c);
+  const Vec3<T> x = R.col(0);
   const Vec3<T> y = R.col(1);
   const Vec3<T> f = j_c.normalized();
   const T th = -c * T(phi);
-  const Vec3<T> rf = f * cos(th) + y.cross(f) * sin(th) + y * (y.dot(f)) * (T(1) - cos(th));
-  return rf + c * y;
+  const Vec3<T> g = f * cos(th) + y.cross(f) * sin(th) + y * (y.dot(f)) * (T(1) - cos(th)) + c * y;
+  const T te = -e * T(phi);
+  return g * cos(te) + x.cross(g) * sin(te) + x * (x.dot(g)) * (T(1) - cos(te)) + e * x;
+}
+
+template <typename T>
+Vec3<T> coupled_axis(const Vec3<T>& x_c, const Vec3<T>& j_c, const T& c, double phi) {
+  return coupled_axis<T>(x_c, j_c, c, phi, T(0));
 }
 
 /* Hinge on the relative angular velocity. In the flat pose both IMUs see the same up (x_p, x_c)
@@ -171,7 +190,8 @@ Vec3<T> coupled_axis(const Vec3<T>& x_c, const Vec3<T>& j_c, const T& c, double 
  *   u = ω_c - Δ_cᵀ R0ᵀ v_p,   v_p = Δ_p ω_p (parent rate in its flat-pose axes),
  *   r = (u × ĝ(φ)) / σ          (3 residuals, 2 independent; σ in rad/s)
  * with ĝ(φ) the axis of coupled_axis() at the sample's flexion φ (rad, from the strapdown; c the
- * joint's pronation per flexion, a parameter) and R0 built with g(0), the axis in the flat pose.
+ * joint's pronation per flexion and e the soft tissue's azimuth drift, parameters) and R0 built
+ * with g(0), the axis in the flat pose (e does not enter it: the tissue has not moved there).
  *
  * Unlike HingeGyroCost this does not degenerate when parent and child turn about nearly the same
  * axis (a finger flexing MCP and PIP together), and it fixes j_p's azimuth about x_p (the joint
@@ -182,20 +202,24 @@ struct RelativeHingeCost {
   RelativeHingeCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c, double phi_rad,
                     double sigma_rad_s)
       : w_c_(w_c), v_p_(v_p), D_c_(D_c), phi_(phi_rad), s_(sigma_rad_s) {}
+  /// e: the soft tissue's azimuth drift per flexion (coupled_axis(); 0 and held constant where
+  /// not fitted).
   template <typename T>
-  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, T* r) const {
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, const T* e,
+                  T* r) const {
     const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c);
     const Vec3<T> g0 = coupled_axis<T>(xc, jc, c[0], 0.0);
     const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, g0).transpose();
     const Vec3<T> u =
         w_c_.cast<T>() - D_c_.cast<T>().transpose() * (R0.transpose() * v_p_.cast<T>());
-    const Vec3<T> e = u.cross(coupled_axis<T>(xc, jc, c[0], phi_).normalized());
-    for (int i = 0; i < 3; ++i) r[i] = e[i] / T(s_);
+    const Vec3<T> g = coupled_axis<T>(xc, jc, c[0], phi_, e[0]).normalized();
+    const Vec3<T> err = u.cross(g);
+    for (int i = 0; i < 3; ++i) r[i] = err[i] / T(s_);
     return true;
   }
   static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c,
                                      double phi_rad, double sigma_rad_s) {
-    return new ceres::AutoDiffCostFunction<RelativeHingeCost, 3, 3, 3, 3, 3, 1>(
+    return new ceres::AutoDiffCostFunction<RelativeHingeCost, 3, 3, 3, 3, 3, 1, 1>(
         new RelativeHingeCost(w_c, v_p, D_c, phi_rad, sigma_rad_s));
   }
   Vec3d w_c_, v_p_;
@@ -203,7 +227,8 @@ struct RelativeHingeCost {
   double phi_, s_;
 };
 
-/* Prior of a joint's pronation per flexion c (rad/rad; coupled_axis()): r = c / σ. */
+/* Prior of a joint's pronation per flexion c (rad/rad; coupled_axis()): r = c / σ. Also the
+ * prior of the tissue drift e (same form). */
 struct CouplingPrior {
   explicit CouplingPrior(double sigma) : s_(sigma) {}
   template <typename T>

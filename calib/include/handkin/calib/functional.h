@@ -36,6 +36,9 @@ struct FunctionalParams {
   std::array<Vec3d, kNumJoints> a_c{};
   /// Pronation per flexion of each joint (rad/rad; coupled_axis() in costs.h), 0 unless fitted.
   std::array<double, kNumJoints> pro_per_flex{};
+  /// Soft-tissue azimuth drift of each joint's relative axis per flexion (rad/rad; e of
+  /// coupled_axis()), a nuisance parameter (the model has no slot for it), 0 unless fitted.
+  std::array<double, kNumJoints> tissue_drift{};
   std::array<double, kNumFingers> tip_mm{};
   /// Accelerometer bias of each IMU (m/s², IMU axes; corrected specific force a - b), fitted in
   /// the joint refinement (FlatUpCost, LeverArmCost, AccBiasPrior), 0 before.
