@@ -3,7 +3,7 @@
 // directions cover the sphere, the attitude-aided fit elsewhere), compared with truth.yaml (which
 // only this study reads).
 // Usage: intrinsics_study [--seeds A-B] [--disturbance] [--fixed-gyr-scale] [--no-accelerometer]
-//                         [--acc-window S] [--detail]
+//                         [--acc-window S] [--heading] [--static S] [--detail]
 // (the last four change the attitude-aided fit's column "attitude h err" only, not the pipeline's)
 // Prints per seed and magnetometer: the ellipsoid's coverage, the hard-iron error of the
 // pipeline's choice and of the attitude-aided fit alone (with its reported sd and verdict), the
@@ -13,6 +13,13 @@
 // --heading also runs the estimator on a `flexion` recording of the same subject and glove with
 // truth.yaml, with the hand's magnetometer intrinsics replaced by the fitted ones, and without
 // them, and prints the hand heading error RMS of each.
+// Coverage of the reported standard deviations (the `uncertainty` block add_intrinsics writes):
+// per quantity (every IMU's gyroscope bias, the fingertips' ellipsoid hard iron, the hand's
+// attitude-aided hard iron) and axis, the error against truth.yaml over the sd: the share within
+// 3 sd and the median |error|/sd (0.67 for a calibrated Gaussian sd). The gyroscope bias's truth
+// is the turn-on bias at the recording's start (the bias then random-walks, which its sd covers).
+// --static S adds a `static` recording of S seconds of the same subject and glove to the fit (its
+// Allan fit then gives the bias random walk, and its rests enter the gyroscope bias).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -68,6 +75,29 @@ double rms(const std::vector<double>& v) {
   return v.empty() ? NAN : std::sqrt(s / v.size());
 }
 
+/// Errors over standard deviations of one quantity, per axis.
+struct Coverage {
+  std::vector<double> ratio, err, sd;
+  void add(const Vec3d& est, const Vec3d& truth, const Vec3d& sd_v) {
+    for (int a = 0; a < 3; ++a) {
+      err.push_back(std::abs(est[a] - truth[a]));
+      sd.push_back(sd_v[a]);
+      ratio.push_back(err.back() / sd_v[a]);
+    }
+  }
+  void print(const char* name, double unit_scale) const {
+    int within = 0;
+    for (double r : ratio) within += r <= 3.0 ? 1 : 0;
+    std::vector<double> e, d;
+    for (double v : err) e.push_back(v * unit_scale);
+    for (double v : sd) d.push_back(v * unit_scale);
+    std::printf("| %s | %zu | %d/%zu (%.0f %%) | %.2f | %.2f | %.3g / %.3g | %.3g |\n", name,
+                ratio.size(), within, ratio.size(),
+                ratio.empty() ? NAN : 100.0 * within / ratio.size(), median(ratio), worst(ratio),
+                median(e), worst(e), median(d));
+  }
+};
+
 struct Stats {
   std::vector<double> before_ut, after_ut, attitude_ut, attitude_shape, shape_before, shape_after,
       head_before, head_after, head_p95_after, sd_ut;
@@ -114,7 +144,9 @@ const char* verdict_name(Verdict v) {
 
 int main(int argc, char** argv) {
   int first = 1, last = 5;
+  double static_s = 0.0;
   bool disturbance = false, detail = false, heading = false;
+  Coverage cov_gyr, cov_ell, cov_att;
   std::vector<double> head_truth, head_fitted, head_none;
   calib::AttitudeMagOptions aopt;
   for (int i = 1; i < argc; ++i) {
@@ -135,10 +167,33 @@ int main(int argc, char** argv) {
       heading = true;
     } else if (!std::strcmp(argv[i], "--detail")) {
       detail = true;
+    } else if (!std::strcmp(argv[i], "--static") && i + 1 < argc) {
+      static_s = std::atof(argv[++i]);
+      if (!(static_s >= 10.0)) {
+        std::fprintf(stderr, "--static: expected seconds >= 10, found '%s'\n", argv[i]);
+        return 2;
+      }
+    } else if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+      std::printf(
+          "intrinsics_study [--seeds A-B] [--disturbance] [--fixed-gyr-scale] "
+          "[--no-accelerometer] [--acc-window S] [--heading] [--static S] [--detail]\n"
+          "  Simulated `calibration` recordings (all five fingers) per seed; the intrinsics step\n"
+          "  of `handkin fit` (add_intrinsics) against truth.yaml: magnetometer hard and soft\n"
+          "  iron per IMU, and the coverage of the reported sds (gyroscope bias, ellipsoid and\n"
+          "  attitude-aided hard iron: share of errors within 3 sd, median |err|/sd).\n"
+          "  --seeds A-B         seeds (default 1-5)\n"
+          "  --disturbance       magnetic disturbance in the recordings\n"
+          "  --fixed-gyr-scale, --no-accelerometer, --acc-window S\n"
+          "                      options of the attitude-aided fit's own column only\n"
+          "  --heading           also the estimator on `flexion` with the fitted hand intrinsics\n"
+          "  --static S          add a `static` recording of S s (noise, bias random walk)\n"
+          "  --detail            the attitude-aided fit's reasons, CPU time\n");
+      return 0;
     } else {
       std::fprintf(stderr,
                    "unknown argument '%s': expected --seeds A-B, --disturbance, "
-                   "--fixed-gyr-scale, --no-accelerometer, --acc-window S, --heading, --detail\n",
+                   "--fixed-gyr-scale, --no-accelerometer, --acc-window S, --heading, --static S, "
+                   "--detail, --help\n",
                    argv[i]);
       return 2;
     }
@@ -155,10 +210,36 @@ int main(int argc, char** argv) {
     so.magnetic_disturbance = disturbance;
     const sim::SimRecording rec = sim::simulate(so);
     const calib::CalibRecording cr = calib::make_recording(rec.meta, rec.samples, "calibration");
+    std::vector<calib::CalibRecording> recs = {cr};
+    if (static_s > 0.0) {
+      sim::SimOptions st = so;
+      st.protocol = "static";
+      st.duration_s = static_s;
+      const sim::SimRecording srec = sim::simulate(st);
+      recs.push_back(calib::make_recording(srec.meta, srec.samples, "static"));
+    }
     HandModel m;
     m.fit = FitReport{};
+    m.uncertainty = ModelUncertainty{};
     const std::clock_t c0 = std::clock();
-    calib::add_intrinsics({cr}, calib::FitOptions{}, m);
+    calib::add_intrinsics(recs, calib::FitOptions{}, m);
+    // Coverage of the gyroscope biases' sds (every IMU) against the turn-on bias.
+    for (SensorId s = 0; s < kNumSensors; ++s) {
+      const auto it = rec.truth.intrinsics.find(s);
+      if (it == rec.truth.intrinsics.end() || !it->second.gyr_bias_rad_s) continue;
+      const auto& fi = m.intrinsics[s];
+      const auto ui = m.uncertainty->intrinsics.find(s);
+      if (!fi.gyr_bias_rad_s || ui == m.uncertainty->intrinsics.end() ||
+          !ui->second.gyr_bias_rad_s) {
+        std::printf("seed %d %s: no gyroscope bias or no sd\n", seed, sensor_name(s).c_str());
+        continue;
+      }
+      cov_gyr.add(*fi.gyr_bias_rad_s, *it->second.gyr_bias_rad_s, *ui->second.gyr_bias_rad_s);
+      if (detail)
+        std::printf("seed %d %s gyr bias err/sd: %.2f %.2f %.2f (sd %.3g rad/s)\n", seed,
+                    sensor_name(s).c_str(), cov_gyr.ratio.end()[-3], cov_gyr.ratio.end()[-2],
+                    cov_gyr.ratio.end()[-1], ui->second.gyr_bias_rad_s->x());
+    }
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     if (detail) std::printf("seed %d: intrinsics CPU %.2f s\n", seed, cpu);
     for (SensorId s = 0; s < kNumSensors; ++s) {
@@ -180,6 +261,12 @@ int main(int argc, char** argv) {
           pipeline = v.reason.rfind("ellipsoid", 0) == 0 ? "ellipsoid" : "attitude";
       const ImuIntrinsics& fi = m.intrinsics[s];
       const Vec3d h_f = fi.mag_hard_iron_ut.value_or(Vec3d::Zero());
+      {
+        const auto ui = m.uncertainty->intrinsics.find(s);
+        if (fi.mag_hard_iron_ut && ui != m.uncertainty->intrinsics.end() &&
+            ui->second.mag_hard_iron_ut)
+          (pipeline == "ellipsoid" ? cov_ell : cov_att).add(h_f, h_t, *ui->second.mag_hard_iron_ut);
+      }
       const Mat3d S_f = fi.mag_soft_iron.value_or(Mat3d::Identity());
       if (!fi.mag_hard_iron_ut) pipeline = "none";
       Stats& st = s == kHandSensor ? hand : tips;
@@ -259,6 +346,13 @@ int main(int argc, char** argv) {
         median(st.head_before), median(st.head_after), worst(st.head_p95_after),
         median(st.attitude_shape));
   }
+  std::printf(
+      "\n| sd written (uncertainty block) | axes | errors within 3 sd | median \\|err\\|/sd | "
+      "worst \\|err\\|/sd | \\|err\\| median / worst | sd median |\n"
+      "|---|--:|--:|--:|--:|--:|--:|\n");
+  cov_gyr.print("gyroscope bias (mrad/s)", 1e3);
+  cov_ell.print("ellipsoid hard iron (uT)", 1.0);
+  cov_att.print("attitude-aided hard iron (uT)", 1.0);
   if (heading)
     std::printf(
         "\n| estimator on `flexion` | hand heading rms, median / worst (deg) |\n|---|--:|\n"

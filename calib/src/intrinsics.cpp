@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <random>
 #include <sstream>
 
 #include "handkin/calib/steps.h"
@@ -32,9 +33,30 @@ double median_step(const std::vector<double>& t) {
   return median(d);
 }
 
+/// Batch-means estimate of the integrated autocorrelation time of a series (≥ 1).
+double correlation_time(const std::vector<double>& x, std::size_t batch) {
+  const std::size_t nb = x.size() / batch;
+  if (nb < 5) return 1.0;
+  const double mean = std::accumulate(x.begin(), x.end(), 0.0) / x.size();
+  double var = 0.0;
+  for (double v : x) var += (v - mean) * (v - mean);
+  var /= x.size();
+  if (var <= 0) return 1.0;
+  double vb = 0.0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < batch; ++i) m += x[b * batch + i];
+    m /= batch;
+    vb += (m - mean) * (m - mean);
+  }
+  vb /= nb;
+  return std::max(1.0, batch * vb / var);
+}
+
 }  // namespace
 
-std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw, double min_coverage) {
+std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw, double min_coverage,
+                                               int bias_replicates) {
   if (raw.size() < 50) return std::nullopt;
   // Algebraic fit: u · [x², y², z², 2xy, 2xz, 2yz, 2x, 2y, 2z] = 1.
   Vec3d mean = Vec3d::Zero();
@@ -83,17 +105,20 @@ std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw, do
   double s[6] = {mc.soft_iron(0, 0), mc.soft_iron(0, 1), mc.soft_iron(0, 2),
                  mc.soft_iron(1, 1), mc.soft_iron(1, 2), mc.soft_iron(2, 2)};
   double h[3] = {mc.hard_iron_ut.x(), mc.hard_iron_ut.y(), mc.hard_iron_ut.z()};
-  ceres::Problem problem;
-  const double sigma = 0.5;
-  for (const Vec3d& m : raw)
-    problem.AddResidualBlock(MagEllipsoidCost::Create(m, field, sigma), new ceres::CauchyLoss(3.0),
-                             s, h);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = 50;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  auto refine = [field](const std::vector<Vec3d>& data, double* sp, double* hp) {
+    ceres::Problem problem;
+    const double sigma = 0.5;
+    for (const Vec3d& m : data)
+      problem.AddResidualBlock(MagEllipsoidCost::Create(m, field, sigma),
+                               new ceres::CauchyLoss(3.0), sp, hp);
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = 50;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+  };
+  refine(raw, s, h);
   mc.soft_iron << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
   mc.hard_iron_ut = Vec3d(h[0], h[1], h[2]);
   double ss = 0.0;
@@ -102,6 +127,88 @@ std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw, do
     ss += e * e;
   }
   mc.residual_rms_ut = std::sqrt(ss / raw.size());
+
+  // Covariance of (s, h) (header): Gauss-Newton information of the inliers, the Jacobians taken
+  // at the readings projected onto the fitted ellipsoid, scaled by the residuals' robust spread
+  // and their correlation time.
+  std::vector<double> e(raw.size()), ae(raw.size());
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    e[i] = (mc.soft_iron * (raw[i] - mc.hard_iron_ut)).norm() - field;
+    ae[i] = std::abs(e[i]);
+  }
+  mc.sigma_ut = std::max(1e-3, 1.4826 * median(ae));
+  {
+    std::vector<double> clamped(e.size());
+    for (std::size_t i = 0; i < e.size(); ++i)
+      clamped[i] = std::clamp(e[i], -3.0 * mc.sigma_ut, 3.0 * mc.sigma_ut);
+    mc.correlation_time = correlation_time(clamped, 20);
+  }
+  Eigen::Matrix<double, 9, 9> info = Eigen::Matrix<double, 9, 9>::Zero();
+  const Mat3d Sinv = mc.soft_iron.inverse();
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    if (ae[i] > 3.0 * mc.sigma_ut) continue;
+    const Vec3d v = mc.soft_iron * (raw[i] - mc.hard_iron_ut);
+    if (v.norm() <= 0.0) continue;
+    const Vec3d n = v.normalized();
+    const Vec3d d = Sinv * (field * n);  // m̂ - h
+    Eigen::Matrix<double, 9, 1> J;
+    J << n[0] * d[0], n[0] * d[1] + n[1] * d[0], n[0] * d[2] + n[2] * d[0], n[1] * d[1],
+        n[1] * d[2] + n[2] * d[1], n[2] * d[2], -(mc.soft_iron * n);
+    info += J * J.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(info);
+  if (es.eigenvalues().minCoeff() > 1e-12 * std::max(1.0, es.eigenvalues().maxCoeff())) {
+    const Eigen::Matrix<double, 9, 9> cov =
+        mc.sigma_ut * mc.sigma_ut * mc.correlation_time * es.eigenvectors() *
+        es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+    for (int a = 0; a < 3; ++a) mc.hard_iron_sd_ut[a] = std::sqrt(cov(6 + a, 6 + a));
+    const int sidx[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) mc.soft_iron_sd(i, j) = std::sqrt(cov(sidx[i][j], sidx[i][j]));
+  }
+
+  // Bias correction by a parametric bootstrap (header): readings on the fitted ellipsoid plus
+  // isotropic noise of the residuals' size, refitted; the mean shift is the fit's bias.
+  if (bias_replicates > 0 && mc.hard_iron_sd_ut.maxCoeff() < 1e8) {
+    std::vector<Vec3d> fitted(raw.size());
+    double gain2 = 0.0;
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      const Vec3d n = (mc.soft_iron * (raw[i] - mc.hard_iron_ut)).normalized();
+      fitted[i] = mc.hard_iron_ut + Sinv * (field * n);
+      gain2 += (mc.soft_iron * n).squaredNorm();
+    }
+    const double sigma_raw = mc.sigma_ut / std::sqrt(gain2 / static_cast<double>(raw.size()));
+    std::mt19937_64 rng(0x6d616762);  // fixed seed: the same data give the same model
+    std::normal_distribution<double> g(0.0, sigma_raw);
+    double ms[6] = {0, 0, 0, 0, 0, 0};
+    Vec3d mh = Vec3d::Zero();
+    std::vector<Vec3d> data(raw.size());
+    for (int b = 0; b < bias_replicates; ++b) {
+      for (std::size_t i = 0; i < raw.size(); ++i)
+        data[i] = fitted[i] + Vec3d(g(rng), g(rng), g(rng));
+      double sb[6], hb[3];
+      std::copy(s, s + 6, sb);
+      std::copy(h, h + 3, hb);
+      refine(data, sb, hb);
+      for (int k = 0; k < 6; ++k) ms[k] += sb[k] / bias_replicates;
+      mh += Vec3d(hb[0], hb[1], hb[2]) / bias_replicates;
+    }
+    mc.hard_iron_bias_ut = mh - mc.hard_iron_ut;
+    for (int k = 0; k < 6; ++k) s[k] -= ms[k] - s[k];
+    for (int a = 0; a < 3; ++a) h[a] -= mc.hard_iron_bias_ut[a];
+    mc.soft_iron << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
+    mc.hard_iron_ut = Vec3d(h[0], h[1], h[2]);
+    // The correction's own noise: the replicates' mean has 1/B of the fit's variance.
+    const double f = std::sqrt(1.0 + 1.0 / bias_replicates);
+    mc.hard_iron_sd_ut *= f;
+    mc.soft_iron_sd *= f;
+    double ss2 = 0.0;
+    for (const Vec3d& m : raw) {
+      const double r = (mc.soft_iron * (m - mc.hard_iron_ut)).norm() - field;
+      ss2 += r * r;
+    }
+    mc.residual_rms_ut = std::sqrt(ss2 / raw.size());
+  }
   return mc;
 }
 
@@ -126,26 +233,6 @@ Vec3d mean_up(const CalibRecording& rec, SensorId s, std::size_t begin, std::siz
   for (std::size_t n = begin; n < end; ++n)
     a += R[at - first].transpose() * (R[n - first] * rec.sensors[s].acc_m_s2[n]);
   return a.norm() > 0 ? Vec3d(a.normalized()) : Vec3d(Vec3d::UnitX());
-}
-
-/// Batch-means estimate of the integrated autocorrelation time of a series (≥ 1).
-double correlation_time(const std::vector<double>& x, std::size_t batch) {
-  const std::size_t nb = x.size() / batch;
-  if (nb < 5) return 1.0;
-  const double mean = std::accumulate(x.begin(), x.end(), 0.0) / x.size();
-  double var = 0.0;
-  for (double v : x) var += (v - mean) * (v - mean);
-  var /= x.size();
-  if (var <= 0) return 1.0;
-  double vb = 0.0;
-  for (std::size_t b = 0; b < nb; ++b) {
-    double m = 0.0;
-    for (std::size_t i = 0; i < batch; ++i) m += x[b * batch + i];
-    m /= batch;
-    vb += (m - mean) * (m - mean);
-  }
-  vb /= nb;
-  return std::max(1.0, batch * vb / var);
 }
 
 std::string vec_str(const Vec3d& v, int prec = 2) {
@@ -663,6 +750,188 @@ AllanFit fit_allan(const std::vector<double>& x, double dt) {
   return fit;
 }
 
+// ---- Gyroscope bias and its standard deviation -------------------------------------------------
+
+namespace {
+
+/// A = Σ_n Σ_m w_n w_m min(t_n, t_m) over indices [begin, end) (t_n = n dt), by prefix sums:
+/// Σ_m w_m min(t_n, t_m) = Σ_{m≤n} w_m t_m + t_n Σ_{m>n} w_m.
+double walk_form(const std::vector<double>& w, std::size_t begin, std::size_t end, double dt) {
+  double total = 0.0;
+  for (std::size_t n = begin; n < end; ++n) total += w[n];
+  double below_wt = 0.0, below_w = 0.0, A = 0.0;
+  for (std::size_t n = begin; n < end; ++n) {
+    if (w[n] == 0.0) continue;
+    const double t = static_cast<double>(n) * dt;
+    below_wt += w[n] * t;
+    below_w += w[n];
+    A += w[n] * (below_wt + t * (total - below_w));
+  }
+  return A;
+}
+
+/// The 95 % quantile of χ²(d) / d (Wilson-Hilferty): a scatter ratio above it is significant.
+double chi2_95_ratio(double d) {
+  const double c = 2.0 / (9.0 * d);
+  return std::pow(1.0 - c + 1.645 * std::sqrt(c), 3);
+}
+
+/// The variance factor for a scatter ratio with d degrees of freedom: the ratio where it is
+/// significant (95 %), else 1 (max(1, ratio) always would inflate a correct sd by 14 % on
+/// average with 3 degrees of freedom).
+double inflation_for(double ratio, double d) {
+  return d > 0.0 && ratio > chi2_95_ratio(d) ? ratio : 1.0;
+}
+
+}  // namespace
+
+std::optional<GyrBiasEstimate> gyr_bias_estimate(const CalibRecording& rec, SensorId s, double K) {
+  if (!rec.has_sensor(s) || !rec.gyr_bias_rad_s[s]) return std::nullopt;
+  const std::size_t N = std::min(rec.size, rec.sensors[s].gyr_rad_s.size());
+  // Multiplicities as make_recording() sums them (overlapping spans count twice).
+  std::vector<double> w(N, 0.0);
+  for (const PhaseSpan& p : rec.phases) {
+    if (p.label != "rest" && p.label != "flat") continue;
+    for (std::size_t n = p.begin; n < std::min(p.end, N); ++n) w[n] += 1.0;
+  }
+  const double count = std::accumulate(w.begin(), w.end(), 0.0);
+  if (count <= 0.0) return std::nullopt;
+  for (double& v : w) v /= count;
+  const double dt = rec.dt_s, T = static_cast<double>(rec.size) * dt;
+  const Vec3d b0 = *rec.gyr_bias_rad_s[s];
+  auto x = [&](std::size_t n) -> Vec3d { return rec.sensors[s].gyr_rad_s[n] + b0; };
+
+  // Rests: contiguous runs of rest samples.
+  struct Rest {
+    std::size_t begin, end;
+    double W = 0.0, sw2 = 0.0, A = 0.0;
+    Vec3d mean = Vec3d::Zero();
+  };
+  std::vector<Rest> rests;
+  for (std::size_t n = 0; n < N;) {
+    if (w[n] == 0.0) {
+      ++n;
+      continue;
+    }
+    Rest r{n, n};
+    while (r.end < N && w[r.end] > 0.0) ++r.end;
+    n = r.end;
+    rests.push_back(r);
+  }
+  // Pooled white-noise variance and correlation time per axis (batches of 20 samples).
+  constexpr std::size_t kBatch = 20;
+  Vec3d ss = Vec3d::Zero(), vb = Vec3d::Zero();
+  double dof = 0.0, bdof = 0.0, rest_samples = 0.0;
+  Vec3d bhat = Vec3d::Zero();
+  double sw2 = 0.0;
+  for (Rest& r : rests) {
+    const std::size_t len = r.end - r.begin;
+    rest_samples += static_cast<double>(len);
+    Vec3d mu = Vec3d::Zero();
+    for (std::size_t n = r.begin; n < r.end; ++n) {
+      mu += x(n);
+      r.W += w[n];
+      r.mean += w[n] * x(n);
+      r.sw2 += w[n] * w[n];
+    }
+    mu /= static_cast<double>(len);
+    bhat += r.mean;
+    sw2 += r.sw2;
+    r.mean /= r.W;
+    r.A = walk_form(w, r.begin, r.end, dt) / (r.W * r.W);
+    for (std::size_t n = r.begin; n < r.end; ++n) ss += (x(n) - mu).cwiseAbs2();
+    dof += static_cast<double>(len) - 1.0;
+    const std::size_t nb = len / kBatch;
+    if (nb >= 2) {
+      std::vector<Vec3d> bm(nb, Vec3d::Zero());
+      Vec3d mb = Vec3d::Zero();
+      for (std::size_t b = 0; b < nb; ++b) {
+        for (std::size_t i = 0; i < kBatch; ++i) bm[b] += x(r.begin + b * kBatch + i);
+        bm[b] /= static_cast<double>(kBatch);
+        mb += bm[b];
+      }
+      mb /= static_cast<double>(nb);
+      for (const Vec3d& v : bm) vb += (v - mb).cwiseAbs2();
+      bdof += static_cast<double>(nb) - 1.0;
+    }
+  }
+  Vec3d white_var = Vec3d::Zero();  // σ² τ per axis
+  for (int a = 0; a < 3; ++a) {
+    const double var = dof > 0.0 ? ss[a] / dof : 0.0;
+    const double tau =
+        bdof >= 4.0 && var > 0.0 ? std::max(1.0, kBatch * (vb[a] / bdof) / var) : 1.0;
+    white_var[a] = var * tau;
+  }
+  const double A = walk_form(w, 0, N, dt);
+  double lin = 0.0;  // Σ w_n (t_n - t_n² / 2T)
+  for (std::size_t n = 0; n < N; ++n)
+    if (w[n] > 0.0) {
+      const double t = static_cast<double>(n) * dt;
+      lin += w[n] * (t - t * t / (2.0 * T));
+    }
+  const double Q = std::max(0.0, A - 2.0 * lin + 0.5 * T);
+
+  GyrBiasEstimate out;
+  out.bias_rad_s = bhat;
+  out.rests = static_cast<int>(rests.size());
+  out.recordings = 1;
+  out.rest_s = rest_samples * dt;
+  out.white_sd_rad_s = (white_var * sw2).cwiseSqrt();
+  out.walk_sd_rad_s = Vec3d::Constant(K * std::sqrt(Q));
+  if (rests.size() >= 2) {
+    double obs = 0.0, pred = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      for (const Rest& r : rests) {
+        obs += r.W * std::pow(r.mean[a] - bhat[a], 2);
+        pred += r.W * (white_var[a] * r.sw2 / (r.W * r.W) + K * K * r.A);
+      }
+      pred -= white_var[a] * sw2 + K * K * A;
+    }
+    if (pred > 0.0) out.spread_ratio = obs / pred;
+    out.inflation = inflation_for(out.spread_ratio, 3.0 * (static_cast<double>(rests.size()) - 1));
+  }
+  const Vec3d var = out.white_sd_rad_s.cwiseAbs2() + out.walk_sd_rad_s.cwiseAbs2();
+  out.sd_rad_s = (out.inflation * var).cwiseSqrt();
+  return out;
+}
+
+std::optional<GyrBiasEstimate> gyr_bias_estimate(const std::vector<CalibRecording>& recs,
+                                                 SensorId s, double K) {
+  std::vector<GyrBiasEstimate> e;
+  for (const CalibRecording& r : recs)
+    if (auto g = gyr_bias_estimate(r, s, K)) e.push_back(*g);
+  if (e.empty()) return std::nullopt;
+  if (e.size() == 1) return e.front();
+  const double R = static_cast<double>(e.size());
+  GyrBiasEstimate out;
+  out.recordings = static_cast<int>(e.size());
+  Vec3d V = Vec3d::Zero(), white = Vec3d::Zero(), walk = Vec3d::Zero();
+  for (const GyrBiasEstimate& g : e) {
+    out.bias_rad_s += g.bias_rad_s / R;
+    V += g.sd_rad_s.cwiseAbs2();
+    white += g.white_sd_rad_s.cwiseAbs2();
+    walk += g.walk_sd_rad_s.cwiseAbs2();
+    out.rests += g.rests;
+    out.rest_s += g.rest_s;
+  }
+  V /= R * R;
+  out.white_sd_rad_s = white.cwiseSqrt() / R;
+  out.walk_sd_rad_s = walk.cwiseSqrt() / R;
+  // The recordings' spread against what their variances predict.
+  double obs = 0.0, pred = 0.0;
+  for (const GyrBiasEstimate& g : e)
+    for (int a = 0; a < 3; ++a) {
+      obs += std::pow(g.bias_rad_s[a] - out.bias_rad_s[a], 2);
+      pred += g.sd_rad_s[a] * g.sd_rad_s[a] * (1.0 - 2.0 / R) + V[a];
+    }
+  if (pred > 0.0) out.spread_ratio = obs / pred;
+  const double f = inflation_for(out.spread_ratio, 3.0 * (R - 1.0));
+  out.sd_rad_s = (f * V).cwiseSqrt();
+  const Vec3d base = out.white_sd_rad_s.cwiseAbs2() + out.walk_sd_rad_s.cwiseAbs2();
+  out.inflation = base.sum() > 0.0 ? out.sd_rad_s.cwiseAbs2().sum() / base.sum() : 1.0;
+  return out;
+}
+
 void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& options,
                     HandModel& model) {
   // Below this coverage the ellipsoid's centre is poorly determined along the missing directions
@@ -673,65 +942,6 @@ void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& o
   auto verdict = [&](const std::string& path, Verdict v, const std::string& why) {
     if (report) report->verdicts.push_back({path, v, why});
   };
-  for (SensorId s = 0; s < kNumSensors; ++s) {
-    // Gyroscope bias: the mean over the rest phases of the motion recordings (the estimate that
-    // the fit removed), else of any recording.
-    Vec3d sum = Vec3d::Zero();
-    int n = 0;
-    bool present = false;
-    for (const CalibRecording& r : recs) {
-      present = present || r.has_sensor(s);
-      if (r.gyr_bias_rad_s[s]) {
-        sum += *r.gyr_bias_rad_s[s];
-        ++n;
-      }
-    }
-    if (!present) continue;
-    const std::string base = "intrinsics." + sensor_name(s);
-    if (n > 0)
-      model.intrinsics[s].gyr_bias_rad_s = sum / n;
-    else
-      verdict(base + ".gyr_bias_rad_s", Verdict::kNotExcited,
-              "no rest phase of 0.5 s: gyroscope bias not identified");
-    // Magnetometer.
-    std::vector<Vec3d> mag;
-    for (const CalibRecording& r : recs) {
-      const RawChannel& ch = r.raw[s].mag;
-      const std::size_t stride = std::max<std::size_t>(1, ch.v.size() / 4000);
-      for (std::size_t i = 0; i < ch.v.size(); i += stride) mag.push_back(ch.v[i]);
-    }
-    if (!mag.empty()) {
-      const auto mc = fit_magnetometer(mag);
-      if (mc && mc->coverage >= kMarginalCoverage) {
-        model.intrinsics[s].mag_hard_iron_ut = mc->hard_iron_ut;
-        model.intrinsics[s].mag_soft_iron = mc->soft_iron;
-        verdict(base + ".mag_soft_iron", Verdict::kIdentified,
-                "ellipsoid fit: residual " + fmt(mc->residual_rms_ut) + " uT, coverage " +
-                    fmt(mc->coverage, 2));
-      } else {
-        // Directions not covering the sphere (or only marginally): the attitude-aided fit, which
-        // needs turns about two axes, not a sphere of directions.
-        const auto am = fit_magnetometer_attitude(recs, s, options.data);
-        if (am && am->hard_iron_verdict != Verdict::kNotExcited) {
-          model.intrinsics[s].mag_hard_iron_ut = am->hard_iron_ut;
-          model.intrinsics[s].mag_soft_iron = am->soft_iron;
-          // Its sd in the uncertainty block where the fit wrote one (not the paper method's).
-          if (model.uncertainty)
-            model.uncertainty->intrinsics[s].mag_hard_iron_ut = am->hard_iron_sd_ut;
-          verdict(base + ".mag_hard_iron_ut", am->hard_iron_verdict, am->hard_iron_reason);
-          verdict(base + ".mag_soft_iron", am->soft_iron_verdict, am->soft_iron_reason);
-        } else {
-          verdict(base + ".mag_soft_iron", Verdict::kNotExcited,
-                  "the sensor did not turn through enough directions for an ellipsoid fit (" +
-                      (mc ? "coverage " + fmt(mc->coverage, 2) : std::string("no ellipsoid")) +
-                      "), " +
-                      (am ? am->hard_iron_reason
-                          : std::string("and no rest to integrate the gyroscope from")) +
-                      ": magnetometer hard and soft iron not identified");
-        }
-      }
-    }
-  }
   // Noise: Allan variance of the static recordings (median over sensors and axes).
   std::vector<double> gN, gK, aN, aK;
   for (const CalibRecording& r : recs) {
@@ -762,12 +972,91 @@ void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& o
       }
     }
   }
+  std::optional<ImuNoise> noise;
   if (!gN.empty() && !aN.empty()) {
-    ImuNoise noise;
-    noise.gyroscope_noise_density = median(gN);
-    noise.gyroscope_random_walk = median(gK);
-    noise.accelerometer_noise_density = median(aN);
-    noise.accelerometer_random_walk = median(aK);
+    noise = ImuNoise{};
+    noise->gyroscope_noise_density = median(gN);
+    noise->gyroscope_random_walk = median(gK);
+    noise->accelerometer_noise_density = median(aN);
+    noise->accelerometer_random_walk = median(aK);
+  }
+  // The gyroscope bias's random walk: the static recording's, else the typical figure.
+  const double gyr_walk = noise ? noise->gyroscope_random_walk : kDefaultGyrRandomWalk;
+  const std::string walk_source =
+      noise ? "the static recording's Allan fit" : "typical MEMS figure, no static recording";
+  for (SensorId s = 0; s < kNumSensors; ++s) {
+    bool present = false;
+    for (const CalibRecording& r : recs) present = present || r.has_sensor(s);
+    if (!present) continue;
+    const std::string base = "intrinsics." + sensor_name(s);
+    // Gyroscope bias: the mean over the rest phases (the estimate that the fit removed), the
+    // plain mean over the recordings that have one, with its sd (gyr_bias_estimate).
+    if (const auto gb = gyr_bias_estimate(recs, s, gyr_walk)) {
+      model.intrinsics[s].gyr_bias_rad_s = gb->bias_rad_s;
+      if (model.uncertainty) model.uncertainty->intrinsics[s].gyr_bias_rad_s = gb->sd_rad_s;
+      verdict(base + ".gyr_bias_rad_s", Verdict::kIdentified,
+              "mean over " + std::to_string(gb->rests) + " rest(s) (" + fmt(gb->rest_s, 3) +
+                  " s) of " + std::to_string(gb->recordings) + " recording(s): sd " +
+                  vec_str(gb->sd_rad_s * 1e3, 3) + " mrad/s (white noise " +
+                  vec_str(gb->white_sd_rad_s * 1e3, 3) + ", bias random walk " + fmt(gyr_walk, 2) +
+                  " rad/s^2/sqrt(Hz) (" + walk_source + ") " + vec_str(gb->walk_sd_rad_s * 1e3, 3) +
+                  ", spread between rests " + fmt(gb->spread_ratio, 2) +
+                  " of the expected, variance x" + fmt(gb->inflation, 3) + ")");
+    } else {
+      verdict(base + ".gyr_bias_rad_s", Verdict::kNotExcited,
+              "no rest phase of 0.5 s: gyroscope bias not identified");
+    }
+    // Magnetometer.
+    std::vector<Vec3d> mag;
+    for (const CalibRecording& r : recs) {
+      const RawChannel& ch = r.raw[s].mag;
+      const std::size_t stride = std::max<std::size_t>(1, ch.v.size() / 4000);
+      for (std::size_t i = 0; i < ch.v.size(); i += stride) mag.push_back(ch.v[i]);
+    }
+    if (!mag.empty()) {
+      const auto mc = fit_magnetometer(mag);
+      if (mc && mc->coverage >= kMarginalCoverage) {
+        model.intrinsics[s].mag_hard_iron_ut = mc->hard_iron_ut;
+        model.intrinsics[s].mag_soft_iron = mc->soft_iron;
+        const std::string how = "ellipsoid fit: residual " + fmt(mc->residual_rms_ut) + " uT (sd " +
+                                fmt(mc->sigma_ut, 2) + " uT, correlation time " +
+                                fmt(mc->correlation_time, 2) + "), coverage " +
+                                fmt(mc->coverage, 2);
+        if (mc->hard_iron_sd_ut.maxCoeff() < 1e8) {
+          if (model.uncertainty)
+            model.uncertainty->intrinsics[s].mag_hard_iron_ut = mc->hard_iron_sd_ut;
+          verdict(base + ".mag_hard_iron_ut", Verdict::kIdentified,
+                  how + ": hard-iron sd " + vec_str(mc->hard_iron_sd_ut, 2) + " uT");
+        } else {
+          verdict(base + ".mag_hard_iron_ut", Verdict::kWeak,
+                  how + ": no sd (the ellipsoid fit's information is singular)");
+        }
+        verdict(base + ".mag_soft_iron", Verdict::kIdentified, how);
+      } else {
+        // Directions not covering the sphere (or only marginally): the attitude-aided fit, which
+        // needs turns about two axes, not a sphere of directions.
+        const auto am = fit_magnetometer_attitude(recs, s, options.data);
+        if (am && am->hard_iron_verdict != Verdict::kNotExcited) {
+          model.intrinsics[s].mag_hard_iron_ut = am->hard_iron_ut;
+          model.intrinsics[s].mag_soft_iron = am->soft_iron;
+          // Its sd in the uncertainty block where the fit wrote one (not the paper method's).
+          if (model.uncertainty)
+            model.uncertainty->intrinsics[s].mag_hard_iron_ut = am->hard_iron_sd_ut;
+          verdict(base + ".mag_hard_iron_ut", am->hard_iron_verdict, am->hard_iron_reason);
+          verdict(base + ".mag_soft_iron", am->soft_iron_verdict, am->soft_iron_reason);
+        } else {
+          verdict(base + ".mag_soft_iron", Verdict::kNotExcited,
+                  "the sensor did not turn through enough directions for an ellipsoid fit (" +
+                      (mc ? "coverage " + fmt(mc->coverage, 2) : std::string("no ellipsoid")) +
+                      "), " +
+                      (am ? am->hard_iron_reason
+                          : std::string("and no rest to integrate the gyroscope from")) +
+                      ": magnetometer hard and soft iron not identified");
+        }
+      }
+    }
+  }
+  if (noise) {
     model.imu_noise = noise;
     verdict("imu_noise", Verdict::kIdentified, "Allan variance of the static recording");
   } else {

@@ -16,6 +16,7 @@
 #include "handkin/calib/data.h"
 #include "handkin/calib/intrinsics.h"
 #include "handkin/calib/steps.h"
+#include "handkin/io/model_yaml.h"
 #include "handkin/sim/simulator.h"
 
 namespace handkin::calib {
@@ -498,6 +499,271 @@ TEST(Intrinsics, StaticRecordingGivesTheSimulatorsGyroscopeNoise) {
               2e-3)
         << sensor_name(s);
   }
+}
+
+// ---- Standard deviations of the intrinsics
+// -------------------------------------------------------
+
+/// A hand-IMU recording at the simulator's rates (gyroscope 200 Hz, accelerometer 100 Hz) whose
+/// gyroscope reads b(t) + white noise (density N) at rest, b(t) = b0 + a random walk of density
+/// K, plus a turn of ~1 rad/s outside the rests; `rests` are labelled `flat` in recording.yaml.
+/// `true_bias` receives b(t) at every gyroscope sample; `jump` is added to the bias after `jump_at`
+/// seconds (an error the model lacks).
+CalibRecording bias_recording(double N, double K, const Vec3d& b0, double T,
+                              const std::vector<std::pair<double, double>>& rests,
+                              std::mt19937_64& rng, std::vector<Vec3d>* true_bias = nullptr,
+                              const Vec3d& jump = Vec3d::Zero(), double jump_at = 1e300) {
+  io::RecordingMeta meta;
+  meta.protocol = "calibration";
+  for (const auto& [a, b] : rests) meta.phases.push_back({"flat", a, b});
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double dt = 0.005;
+  const std::size_t n = static_cast<std::size_t>(T / dt) + 1;
+  std::vector<ImuSample> samples;
+  Vec3d b = b0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = i * dt;
+    bool rest = false;
+    for (const auto& [a, e] : rests) rest = rest || (t >= a && t < e);
+    const Vec3d w = rest ? Vec3d::Zero() : Vec3d(1.0 + 0.5 * std::sin(t), 0.5 * std::cos(t), 0.2);
+    const Vec3d bias = b + (t >= jump_at ? jump : Vec3d::Zero());
+    if (true_bias) true_bias->push_back(bias);
+    ImuSample smp;
+    smp.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    smp.sensor = kHandSensor;
+    smp.has_gyr = true;
+    smp.gyr_rad_s = w + bias + N / std::sqrt(dt) * Vec3d(g(rng), g(rng), g(rng));
+    if (i % 2 == 0) {
+      smp.has_acc = true;
+      smp.acc_m_s2 = Vec3d(0, 0, 9.81) + 0.02 * Vec3d(g(rng), g(rng), g(rng));
+    }
+    samples.push_back(smp);
+    b += K * std::sqrt(dt) * Vec3d(g(rng), g(rng), g(rng));
+  }
+  return make_recording(meta, samples, "synthetic");
+}
+
+/// Monte Carlo: the RMS over trials, axes and the instants of the recording of (b̂ - b(t)),
+/// against the mean reported sd, for rests [0, 6) and [54, 57) of a 57 s recording (the
+/// simulator's `calibration` protocol).
+void expect_gyr_bias_sd_matches_monte_carlo(double N, double K, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const std::vector<std::pair<double, double>> rests = {{0.0, 6.0}, {54.0, 57.0}};
+  double ss = 0.0, sd2 = 0.0, white2 = 0.0, walk2 = 0.0;
+  std::size_t count = 0;
+  const int trials = 150;
+  for (int k = 0; k < trials; ++k) {
+    std::vector<Vec3d> truth;
+    const CalibRecording rec =
+        bias_recording(N, K, Vec3d(0.01, -0.02, 0.005), 57.0, rests, rng, &truth);
+    const auto e = gyr_bias_estimate(rec, kHandSensor, K);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->rests, 2);
+    // The estimate is the bias make_recording removed.
+    ASSERT_TRUE(rec.gyr_bias_rad_s[kHandSensor].has_value());
+    EXPECT_LT((e->bias_rad_s - *rec.gyr_bias_rad_s[kHandSensor]).norm(), 1e-12);
+    for (const Vec3d& b : truth) {
+      ss += (e->bias_rad_s - b).squaredNorm();
+      count += 3;
+    }
+    sd2 += e->sd_rad_s.squaredNorm() / 3.0;
+    white2 += e->white_sd_rad_s.squaredNorm() / 3.0;
+    walk2 += e->walk_sd_rad_s.squaredNorm() / 3.0;
+  }
+  const double mc = std::sqrt(ss / count), reported = std::sqrt(sd2 / trials);
+  // 150 trials x 3 axes: the RMS is known to ~5 %; the reported sd's inflation by the two rests'
+  // spread (max(1, chi2_3/3)) adds ~10 % on average.
+  EXPECT_NEAR(reported / mc, 1.05, 0.12)
+      << "N " << N << " K " << K << ": Monte Carlo " << mc << ", reported " << reported
+      << " (white " << std::sqrt(white2 / trials) << ", walk " << std::sqrt(walk2 / trials) << ")";
+}
+
+TEST(GyroscopeBiasSd, MatchesMonteCarloWhiteNoiseOnly) {
+  // 9 s of rest at 100 Hz of 5.2e-4 rad/s/√Hz: analytic sd 5.2e-4 √(2/9) (the grid keeps every
+  // other sample) = 2.45e-4 rad/s.
+  expect_gyr_bias_sd_matches_monte_carlo(5.2e-4, 0.0, 21);
+}
+
+TEST(GyroscopeBiasSd, MatchesMonteCarloWithBiasRandomWalk) {
+  // The simulator's random walk, and a 5x larger one where it dominates.
+  expect_gyr_bias_sd_matches_monte_carlo(5.2e-4, 4e-5, 22);
+  expect_gyr_bias_sd_matches_monte_carlo(5.2e-4, 2e-4, 23);
+}
+
+TEST(GyroscopeBiasSd, AnalyticValueForOneRest) {
+  // One rest of L = 6 s at the start of T = 30 s, grid 100 Hz: white σ²/n with σ = N/√(0.005),
+  // n = 600; random walk K² (T/2 - 2L/3 + L²/3T) (header).
+  std::mt19937_64 rng(24);
+  const double N = 5.2e-4, K = 1e-4, T = 30.0, L = 6.0;
+  const CalibRecording rec = bias_recording(N, K, Vec3d::Zero(), T, {{0.0, L}}, rng);
+  const auto e = gyr_bias_estimate(rec, kHandSensor, K);
+  ASSERT_TRUE(e.has_value());
+  const double white = N / std::sqrt(0.005) / std::sqrt(600.0);
+  const double walk = K * std::sqrt(T / 2 - 2 * L / 3 + L * L / (3 * T));
+  for (int a = 0; a < 3; ++a) {
+    // The white part from the samples' spread (600 samples: ±3 % sd; τ ≥ 1 by batch means).
+    EXPECT_NEAR(e->white_sd_rad_s[a] / white, 1.0, 0.15) << "axis " << a;
+    EXPECT_NEAR(e->walk_sd_rad_s[a] / walk, 1.0, 0.01) << "axis " << a;
+  }
+  EXPECT_EQ(e->rests, 1);
+  EXPECT_DOUBLE_EQ(e->inflation, 1.0);
+}
+
+TEST(GyroscopeBiasSd, SpreadBetweenRestsInflatesIt) {
+  // A bias step of 2 mrad/s between the rests (seven times the model's sd): the rests disagree,
+  // the spread ratio shows it (expected ~11) and the sd grows to cover the step.
+  std::mt19937_64 rng(25);
+  const Vec3d jump(2e-3, -2e-3, 2e-3);
+  const CalibRecording rec = bias_recording(5.2e-4, 4e-5, Vec3d::Zero(), 57.0,
+                                            {{0.0, 6.0}, {54.0, 57.0}}, rng, nullptr, jump, 30.0);
+  const auto e = gyr_bias_estimate(rec, kHandSensor, 4e-5);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_GT(e->spread_ratio, 5.0);
+  EXPECT_GT(e->inflation, 5.0);
+  // The estimate sits a third of the way up the step (weights 2/3, 1/3): its error is a third of
+  // the step before it and two thirds after, both within 3 sd now.
+  for (int a = 0; a < 3; ++a) EXPECT_GT(3.0 * e->sd_rad_s[a], 2.0 / 3.0 * std::abs(jump[a]));
+  // Two recordings with different turn-on biases: their spread inflates the combined sd.
+  std::mt19937_64 rng2(26);
+  const CalibRecording a =
+      bias_recording(5.2e-4, 4e-5, Vec3d(0.01, 0, 0), 30.0, {{0.0, 6.0}}, rng2);
+  const CalibRecording b =
+      bias_recording(5.2e-4, 4e-5, Vec3d(0.02, 0, 0), 30.0, {{0.0, 6.0}}, rng2);
+  const auto both = gyr_bias_estimate({a, b}, kHandSensor, 4e-5);
+  ASSERT_TRUE(both.has_value());
+  EXPECT_EQ(both->recordings, 2);
+  EXPECT_NEAR(both->bias_rad_s.x(), 0.015, 1e-3);
+  EXPECT_GT(both->sd_rad_s.x(), 2e-3);
+}
+
+TEST(GyroscopeBiasSd, NoRestGivesNoBiasNoSdAndNotExcited) {
+  // The hand turns all the time: no rest, no bias, no sd, the verdict says why.
+  std::mt19937_64 rng(27);
+  const CalibRecording rec = bias_recording(5.2e-4, 4e-5, Vec3d(0.01, 0, 0), 20.0, {}, rng);
+  EXPECT_FALSE(rec.gyr_bias_rad_s[kHandSensor].has_value());
+  EXPECT_FALSE(gyr_bias_estimate(rec, kHandSensor, 4e-5).has_value());
+  HandModel m;
+  m.fit = FitReport{};
+  m.uncertainty = ModelUncertainty{};
+  add_intrinsics({rec}, FitOptions{}, m);
+  EXPECT_FALSE(m.intrinsics[kHandSensor].gyr_bias_rad_s.has_value());
+  const auto u = m.uncertainty->intrinsics.find(kHandSensor);
+  EXPECT_TRUE(u == m.uncertainty->intrinsics.end() || !u->second.gyr_bias_rad_s.has_value());
+  bool found = false;
+  for (const ParameterVerdict& v : m.fit->verdicts)
+    if (v.parameter == "intrinsics.hand.gyr_bias_rad_s") {
+      found = true;
+      EXPECT_EQ(v.verdict, Verdict::kNotExcited) << v.reason;
+    }
+  EXPECT_TRUE(found);
+}
+
+TEST(EllipsoidSd, MatchesMonteCarloAndIsUnbiased) {
+  // Full sphere and a cap (tilts up to 70°, any heading: coverage 0.26): over 40 fits of 1500
+  // samples, the RMS error of h (pooled over the axes: 120 errors, the RMS known to ~7 %) against
+  // the RMS reported sd, within 20 %; and the mean error per axis within 0.45 sd (the mean of 40
+  // is known to 0.16 sd): without the bootstrap's bias correction the cap's was +1.9 sd along z.
+  for (double max_tilt_deg : {180.0, 70.0}) {
+    std::mt19937_64 rng(31);
+    const Mat3d D = soft_iron_matrix(rng);
+    const Vec3d h(4.0, -6.0, 2.5);
+    Vec3d ss = Vec3d::Zero(), sd2 = Vec3d::Zero(), sum = Vec3d::Zero();
+    const int trials = 40;
+    for (int k = 0; k < trials; ++k) {
+      std::vector<Quatd> q;
+      while (q.size() < 1500) {
+        const Quatd r = random_rotation(rng);
+        const double tilt = std::acos(std::clamp((r * Vec3d::UnitZ()).z(), -1.0, 1.0));
+        if (tilt <= max_tilt_deg * M_PI / 180.0) q.push_back(r);
+      }
+      const auto raw = mag_samples(q, D, h, 0.2, rng);
+      const auto mc = fit_magnetometer(raw);
+      ASSERT_TRUE(mc.has_value()) << "tilt " << max_tilt_deg;
+      ss += (mc->hard_iron_ut - h).cwiseAbs2();
+      sum += mc->hard_iron_ut - h;
+      sd2 += mc->hard_iron_sd_ut.cwiseAbs2();
+      EXPECT_LT(mc->soft_iron_sd.maxCoeff(), 0.01);
+    }
+    const double mcs = std::sqrt(ss.sum() / (3 * trials)),
+                 rep = std::sqrt(sd2.sum() / (3 * trials));
+    EXPECT_NEAR(rep / mcs, 1.0, 0.2)
+        << "tilt " << max_tilt_deg << ": Monte Carlo " << mcs << ", reported " << rep;
+    for (int a = 0; a < 3; ++a)
+      EXPECT_LT(std::abs(sum[a] / trials), 0.45 * std::sqrt(sd2[a] / trials))
+          << "tilt " << max_tilt_deg << " axis " << a << ": mean error " << sum[a] / trials;
+  }
+}
+
+TEST(IntrinsicsSd, WrittenToTheUncertaintyBlockAndRoundTrip) {
+  // A simulated `calibration` (hand + index): the gyroscope biases and the magnetometers' hard
+  // irons carry an sd in the uncertainty block, within 3 sd of truth.yaml, and the model YAML
+  // round trip keeps them.
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = 3;
+  so.fingers = 0x2;
+  const sim::SimRecording rec = sim::simulate(so);
+  const CalibRecording cr = make_recording(rec.meta, rec.samples, "calibration");
+  HandModel m;
+  m.fit = FitReport{};
+  m.uncertainty = ModelUncertainty{};
+  add_intrinsics({cr}, FitOptions{}, m);
+  int hard_irons = 0;
+  for (const auto& [s, in] : m.intrinsics) {
+    const auto& u = m.uncertainty->intrinsics.at(s);
+    const ImuIntrinsics& t = rec.truth.intrinsics.at(s);
+    ASSERT_TRUE(in.gyr_bias_rad_s && u.gyr_bias_rad_s) << sensor_name(s);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GT((*u.gyr_bias_rad_s)[a], 1e-5) << sensor_name(s);
+      EXPECT_LT(std::abs((*in.gyr_bias_rad_s)[a] - (*t.gyr_bias_rad_s)[a]),
+                3.0 * (*u.gyr_bias_rad_s)[a])
+          << sensor_name(s) << " axis " << a;
+    }
+    if (in.mag_hard_iron_ut) {
+      ++hard_irons;
+      ASSERT_TRUE(u.mag_hard_iron_ut.has_value()) << sensor_name(s);
+      for (int a = 0; a < 3; ++a)
+        EXPECT_LT(std::abs((*in.mag_hard_iron_ut)[a] - (*t.mag_hard_iron_ut)[a]),
+                  3.0 * (*u.mag_hard_iron_ut)[a])
+            << sensor_name(s) << " axis " << a;
+    }
+  }
+  EXPECT_EQ(hard_irons, 2);  // the hand (attitude-aided) and the index tip (ellipsoid)
+  const HandModel r = io::parse_model(io::model_to_yaml(m), "model.yaml");
+  ASSERT_TRUE(r.uncertainty.has_value());
+  for (const auto& [s, u] : m.uncertainty->intrinsics) {
+    const auto& ru = r.uncertainty->intrinsics.at(s);
+    ASSERT_TRUE(ru.gyr_bias_rad_s && u.gyr_bias_rad_s);
+    EXPECT_LT((*ru.gyr_bias_rad_s - *u.gyr_bias_rad_s).norm(), 1e-6 * u.gyr_bias_rad_s->norm());
+    EXPECT_EQ(ru.mag_hard_iron_ut.has_value(), u.mag_hard_iron_ut.has_value());
+    if (u.mag_hard_iron_ut) {
+      EXPECT_LT((*ru.mag_hard_iron_ut - *u.mag_hard_iron_ut).norm(),
+                1e-6 * u.mag_hard_iron_ut->norm());
+    }
+  }
+}
+
+TEST(IntrinsicsSd, StillSensorGetsNoHardIronSd) {
+  // A still hand: no hard iron and so no sd in the uncertainty block (not a made-up number),
+  // the verdict not_excited.
+  std::mt19937_64 rng(6);
+  TurnSpec sp;
+  sp.amp_x_deg = sp.amp_y_deg = 0.0;
+  CalibRecording rec = turning_hand(sp, Mat3d::Identity(), Vec3d(5, -3, 8), rng);
+  HandModel m;
+  m.fit = FitReport{};
+  m.uncertainty = ModelUncertainty{};
+  add_intrinsics({rec}, FitOptions{}, m);
+  EXPECT_FALSE(m.intrinsics[kHandSensor].mag_hard_iron_ut.has_value());
+  const auto u = m.uncertainty->intrinsics.find(kHandSensor);
+  EXPECT_TRUE(u == m.uncertainty->intrinsics.end() || !u->second.mag_hard_iron_ut.has_value());
+  for (const ParameterVerdict& v : m.fit->verdicts) {
+    if (v.parameter.rfind("intrinsics.hand.mag_", 0) == 0) {
+      EXPECT_EQ(v.verdict, Verdict::kNotExcited) << v.parameter << ": " << v.reason;
+    }
+  }
+  // The still magnetometer's noise ball is refused by the ellipsoid fit (no sd from it either).
+  EXPECT_FALSE(fit_magnetometer(rec.raw[kHandSensor].mag.v).has_value());
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 // Sensor intrinsics of the optional model blocks (SPEC §4):
-//  - gyroscope bias: the mean rate over rest phases (data.h removes it before the fit);
+//  - gyroscope bias: the mean rate over rest phases (data.h removes it before the fit), with its
+//    standard deviation from the white noise of the rests, the bias random walk over the
+//    recording and the spread between rests (gyr_bias_estimate below);
 //  - magnetometer hard and soft iron: an ellipsoid fit where the hand rotates enough,
 //      corrected = S (raw - h),  |corrected| = B (constant field),
 //    S symmetric positive definite (dimensionless), h in µT, B the mean raw deviation norm (so
@@ -62,12 +64,39 @@ struct MagCalibration {
   double residual_rms_ut = 0.0;
   /// Smallest eigenvalue of the scatter of unit directions (1/3 for a full sphere).
   double coverage = 0.0;
+  /// Posterior sd per axis of h (µT) and per entry of S (the scale of S fixed by B, the field
+  /// convention), from the Gauss-Newton covariance of the refinement (see fit_magnetometer).
+  Vec3d hard_iron_sd_ut = Vec3d::Constant(1e9);
+  Mat3d soft_iron_sd = Mat3d::Constant(1e9);
+  double sigma_ut = 0.0;          ///< residual sd used: 1.4826 MAD of the final residuals, µT
+  double correlation_time = 1.0;  ///< inflation of the variance for correlated residuals (≥ 1)
+  /// Bias of the least-squares fit found by the bootstrap and removed from h, µT.
+  Vec3d hard_iron_bias_ut = Vec3d::Zero();
 };
 
-/// Ellipsoid fit (algebraic start, then Ceres with a Cauchy loss against disturbances).
-/// nullopt when the directions do not cover the sphere (coverage below min_coverage).
+/* Ellipsoid fit (algebraic start, then Ceres with a Cauchy loss against disturbances).
+ * nullopt when the directions do not cover the sphere (coverage below min_coverage).
+ *
+ * Covariance of (s, h), the 9 parameters: with e_i = |S (m̂_i - h)| - B the unwhitened residual,
+ * J_i = ∂e_i/∂(s, h) taken at the reading projected onto the fitted ellipsoid
+ * (m̂_i = h + S⁻¹ B n_i, n_i the direction of S (m_i - h): at the measured readings the noise
+ * itself would look like information), over the inliers (|e_i| < 3 σ):
+ *
+ *   Cov = σ² τ (Σ J_iᵀ J_i)⁻¹,   ∂e/∂h = -nᵀ S,  ∂e/∂S_jk = n_j d_k (+ n_k d_j off-diagonal),
+ *
+ * d = m̂ - h, σ = 1.4826 MAD(e) and τ the residuals' integrated autocorrelation time (batch
+ * means of 20 samples, ≥ 1) for time-correlated errors (field gradients, slow disturbances).
+ *
+ * Bias: where the directions cover only part of the sphere the least-squares fit is biased by
+ * the noise itself (second order in σ, but divided by the weak direction's information: 0.7 sd
+ * along a cap's axis at 70° tilt and 0.2 µT noise, up to 0.6 µT on the simulated thumb tip),
+ * which no covariance shows. A parametric bootstrap measures it: `bias_replicates` copies of the
+ * readings projected onto the fitted ellipsoid plus isotropic noise of sd σ / rms|S n| (the raw
+ * noise giving the residuals' σ), fixed seed, each refitted from the fit; the mean shift of
+ * (s, h) is subtracted, and the sd multiplied by √(1 + 1/B) for the mean's own noise.
+ */
 std::optional<MagCalibration> fit_magnetometer(const std::vector<Vec3d>& raw_ut,
-                                               double min_coverage = 0.03);
+                                               double min_coverage = 0.03, int bias_replicates = 8);
 
 // ---- Attitude-aided magnetometer calibration ----------------------------------------------------
 
@@ -295,6 +324,61 @@ struct AllanFit {
 };
 /// Fits σ²(τ) = N²/τ + C + K²τ/3 (N, C, K ≥ 0) to a series sampled every dt_s.
 AllanFit fit_allan(const std::vector<double>& x, double dt_s);
+
+// ---- Gyroscope bias and its standard deviation -------------------------------------------------
+
+/* The gyroscope bias of one IMU is the weighted mean of its grid rate over the rest phases,
+ * b̂ = Σ_n w_n x_n, w_n = c_n / Σ c (c_n: how many `rest`/`flat` spans hold sample n, as
+ * make_recording() computes it). Model of the rate at rest, per axis:
+ *
+ *   x_n = b(t_n) + e_n,   b(t) = b(0) + W(t),
+ *
+ * e white with variance σ² and integrated autocorrelation time τ (both pooled over the rests:
+ * spread of the samples about their rest's mean, τ by batch means of 20 samples, ≥ 1), W a
+ * Wiener process of density K (the bias random walk, rad/s²/√Hz). The bias the model carries is
+ * a constant for the whole recording, so its error is taken at an instant t drawn uniformly from
+ * [0, T] (T the recording's length): with A = Σ_n Σ_m w_n w_m min(t_n, t_m),
+ *
+ *   E_t[(b̂ - b(t))²] = σ² τ Σ_n w_n²                                 (white noise over the rests)
+ *                    + K² (A - 2 Σ_n w_n (t_n - t_n² / 2T) + T/2)     (random walk, = K² Q)
+ *
+ * (E[(W̄ - W(t))²] = A - 2 Σ_n w_n min(t_n, t) + t, averaged over t; Q does not depend on the
+ * origin of time). For one rest of length L at the start of a recording of length T,
+ * Q = T/2 - 2L/3 + L²/3T; for a recording that is all rest, Q = T/6.
+ *
+ * Several rests k (weights W_k = Σ_{n∈k} w_n, means m_k): their scatter
+ * Σ_k W_k (m_k - b̂)² has the expectation Σ_k W_k Var(m_k) - Var(b̂) under the model; the ratio
+ * of the observed scatter to it, pooled over the three axes (3 (K - 1) degrees of freedom), is
+ * `spread_ratio`, and the variance is multiplied by it where it is significant (above the 95 %
+ * quantile of χ²(d)/d, d the degrees of freedom; max(1, ratio) always would inflate a correct sd
+ * by 14 % on average with two rests): an error the model lacks, e.g. a temperature drift or a
+ * rest that is not quite still, shows here. Several
+ * recordings: b̂ the plain mean of theirs (as add_intrinsics writes it), variance Σ V_r / R², and
+ * the same test on the recordings' spread.
+ */
+struct GyrBiasEstimate {
+  Vec3d bias_rad_s = Vec3d::Zero();
+  Vec3d sd_rad_s = Vec3d::Zero();        ///< total, as written to the uncertainty block
+  Vec3d white_sd_rad_s = Vec3d::Zero();  ///< white-noise part
+  Vec3d walk_sd_rad_s = Vec3d::Zero();   ///< random-walk part, K √Q
+  double spread_ratio = 1.0;  ///< observed / expected scatter between rests (1 with one rest)
+  double inflation = 1.0;     ///< variance factor applied for the spread (1: none)
+  int rests = 0;              ///< rests (contiguous runs of rest samples) used
+  int recordings = 0;
+  double rest_s = 0.0;  ///< total rest duration, s
+};
+
+/// Typical bias random walk of a consumer MEMS gyroscope (bias instability ~10 deg/h), used when
+/// no `static` recording gives one (imu_noise), rad/s²/√Hz.
+inline constexpr double kDefaultGyrRandomWalk = 4e-5;
+
+/// The bias of sensor s over one recording's rests with its sd (model above), K the bias random
+/// walk (rad/s²/√Hz). nullopt when make_recording found less than 0.5 s of rest (no bias).
+std::optional<GyrBiasEstimate> gyr_bias_estimate(const CalibRecording& rec, SensorId s,
+                                                 double random_walk);
+/// Over several recordings (the plain mean of each recording's bias). nullopt without any.
+std::optional<GyrBiasEstimate> gyr_bias_estimate(const std::vector<CalibRecording>& recs,
+                                                 SensorId s, double random_walk);
 
 /// Adds the intrinsics blocks (gyroscope bias, magnetometer, imu_noise) and their verdicts to
 /// a fitted model.
