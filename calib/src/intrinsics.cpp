@@ -1026,7 +1026,10 @@ void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& o
           if (model.uncertainty)
             model.uncertainty->intrinsics[s].mag_hard_iron_ut = mc->hard_iron_sd_ut;
           verdict(base + ".mag_hard_iron_ut", Verdict::kIdentified,
-                  how + ": hard-iron sd " + vec_str(mc->hard_iron_sd_ut, 2) + " uT");
+                  how + ": hard-iron sd " + vec_str(mc->hard_iron_sd_ut, 2) +
+                      " uT (bootstrap bias " + vec_str(mc->hard_iron_bias_ut, 2) +
+                      " uT removed); soft-iron sd up to " + fmt(mc->soft_iron_sd.maxCoeff(), 2) +
+                      " per entry (not in the uncertainty block)");
         } else {
           verdict(base + ".mag_hard_iron_ut", Verdict::kWeak,
                   how + ": no sd (the ellipsoid fit's information is singular)");

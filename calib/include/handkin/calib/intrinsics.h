@@ -348,8 +348,8 @@ AllanFit fit_allan(const std::vector<double>& x, double dt_s);
  *
  * Several rests k (weights W_k = Σ_{n∈k} w_n, means m_k): their scatter
  * Σ_k W_k (m_k - b̂)² has the expectation Σ_k W_k Var(m_k) - Var(b̂) under the model; the ratio
- * of the observed scatter to it, pooled over the three axes (3 (K - 1) degrees of freedom), is
- * `spread_ratio`, and the variance is multiplied by it where it is significant (above the 95 %
+ * of the observed scatter to it, pooled over the three axes (3 (k - 1) degrees of freedom for k
+ * rests), is `spread_ratio`, and the variance is multiplied by it where it is significant (95 %
  * quantile of χ²(d)/d, d the degrees of freedom; max(1, ratio) always would inflate a correct sd
  * by 14 % on average with two rests): an error the model lacks, e.g. a temperature drift or a
  * rest that is not quite still, shows here. Several
