@@ -701,6 +701,11 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
   ceres::Solver::Options so = solver_options(o);
   // Every residual touches at most six small blocks: the normal equations are sparse.
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  // Stop when a step lowers the cost by less than 1e-8 of it (the identification steps use
+  // 1e-12). Measured on a simulated full hand (docs/calibration.md, fit time): 63 → 39
+  // iterations, 11.2 → 7.4 s, and the written model moves by ≤ 0.001° (q_seg_imu) and
+  // ≤ 0.0001 mm (centres); the cost still falling then is in nuisance directions.
+  so.function_tolerance = 1e-8;
 
   HandModel model = assemble_model(p);
   std::string summary_text = "identification steps only (refinement off)";
