@@ -32,6 +32,7 @@ using namespace handkin;
 namespace {
 
 using bench::median;
+using bench::percentile;
 using bench::worst;
 
 struct Errors {
@@ -48,7 +49,20 @@ struct Errors {
     std::vector<double> ratio;
   };
   std::map<std::string, Group> groups;
+  /// Error vectors (fit - truth, mm) in the true segment's axes (x dorsal, y distal, z flexion
+  /// axis), by name in kVectors: p_seg_imu per segment level, split into the part from the IMU
+  /// position seen in the IMU's own axes (the joint centre c_c the fit finds there, rotated by the
+  /// true R_seg_imu) and the part from the fitted segment axes' rotation (the rest); and
+  /// next_centre_mm per segment level.
+  std::map<std::string, std::vector<Vec3d>> vectors;
 };
+
+/// Error-vector names in print order.
+const char* const kVectors[] = {
+    "p_seg_imu proximal",        "p_seg_imu medial",          "p_seg_imu distal",
+    "  proximal: IMU-axes part", "  proximal: rotation part", "  medial: IMU-axes part",
+    "  medial: rotation part",   "  distal: IMU-axes part",   "  distal: rotation part",
+    "next_centre proximal",      "next_centre medial",        "next_centre distal"};
 
 /// Group names in print order.
 const char* const kGroups[] = {"hand q_seg_imu",
@@ -128,13 +142,26 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
       (k < 2 ? e.len_pm_mm : e.len_tip_mm).push_back(dl);
       const Vec3d dp = sa.p_seg_imu_mm - sb.p_seg_imu_mm;
       e.p_imu_mm.push_back(dp.norm());
+      // The same error from the IMU's point of view: the segment origin in the IMU's axes is
+      // R_imu_seg (-p); its error, turned into the true segment axes, is what the centre fit got
+      // wrong; the rest of dp comes from the fitted axes' rotation.
+      const Vec3d c_fit = sa.q_seg_imu.conjugate() * sa.p_seg_imu_mm;
+      const Vec3d c_true = sb.q_seg_imu.conjugate() * sb.p_seg_imu_mm;
+      const Vec3d dp_imu = sb.q_seg_imu * (c_fit - c_true);
+      const Vec3d dn = sa.next_centre_mm - sb.next_centre_mm;
+      const char* const level[] = {"proximal", "medial", "distal"};
+      e.vectors[std::string("p_seg_imu ") + level[k]].push_back(dp);
+      e.vectors[std::string("  ") + level[k] + ": IMU-axes part"].push_back(dp_imu);
+      e.vectors[std::string("  ") + level[k] + ": rotation part"].push_back(dp - dp_imu);
+      e.vectors[std::string("next_centre ") + level[k]].push_back(dn);
       e.neutral_deg.push_back(angle_between(a.joints[k].q_neutral, b.joints[k].q_neutral) *
                               kDegPerRad);
       if (g_detail) {
         // Error rotation in the segment frame: R_fit = Exp(d) R_true (seg ← imu).
         const Vec3d d = quat_log<double>(sa.q_seg_imu * sb.q_seg_imu.conjugate()) * kDegPerRad;
         std::printf(
-            "  %-6s %d q %5.2f [%6.2f %6.2f %6.2f] sd [%s] p %5.2f len %5.2f neutral %6.2f\n",
+            "  %-6s %d q %5.2f [%6.2f %6.2f %6.2f] sd [%s] p %5.2f len %5.2f neutral %6.2f"
+            " | p [%6.2f %6.2f %6.2f] (IMU axes [%6.2f %6.2f %6.2f]) next [%6.2f %6.2f %6.2f]\n",
             std::string(finger_name(f)).c_str(), k, dq, d[0], d[1], d[2],
             fu && fu->segments[k].q_seg_imu_deg
                 ? (std::to_string((*fu->segments[k].q_seg_imu_deg)[0]).substr(0, 4) + " " +
@@ -143,7 +170,8 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
                       .c_str()
                 : "-",
             dp.norm(), sa.length_mm() - sb.length_mm(),
-            angle_between(a.joints[k].q_neutral, b.joints[k].q_neutral) * kDegPerRad);
+            angle_between(a.joints[k].q_neutral, b.joints[k].q_neutral) * kDegPerRad, dp[0], dp[1],
+            dp[2], dp_imu[0], dp_imu[1], dp_imu[2], dn[0], dn[1], dn[2]);
       }
       if (fu && fu->segments[k].q_seg_imu_deg) {
         const Vec3d d = quat_log<double>(sb.q_seg_imu.conjugate() * sa.q_seg_imu) * kDegPerRad;
@@ -154,7 +182,6 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
         group3("p_seg_imu", dp, *fu->segments[k].p_seg_imu_mm);
       }
       if (fu && fu->segments[k].next_centre_mm) {
-        const Vec3d dn = sa.next_centre_mm - sb.next_centre_mm;
         if (k < 2)
           group3("length (next_centre, prox/med)", dn, *fu->segments[k].next_centre_mm);
         else
@@ -187,6 +214,31 @@ void print(const char* name, const Errors& e) {
         median(e.acc_bias_none), worst(e.acc_bias_none), median(e.acc_bias), worst(e.acc_bias));
   std::printf("| fit CPU time per subject, one core (s) | %.2f | %.2f |\n", median(e.time_s),
               worst(e.time_s));
+  if (!e.vectors.empty()) {
+    std::printf(
+        "\nError vectors (fit - truth, mm, true segment axes: x dorsal, y distal, z flexion "
+        "axis; for p_seg_imu the part from the IMU position in the IMU's axes and the part from "
+        "the fitted axes' rotation)\n\n| vector | n | median x / y / z | median |x| / |y| / |z| "
+        "| 95th pct |x| / |y| / |z| | median norm |\n|---|--:|--:|--:|--:|--:|\n");
+    for (const char* name : kVectors) {
+      const auto it = e.vectors.find(name);
+      if (it == e.vectors.end()) continue;
+      std::array<std::vector<double>, 3> sgn, mag;
+      std::vector<double> nrm;
+      for (const Vec3d& v : it->second) {
+        for (int c = 0; c < 3; ++c) {
+          sgn[c].push_back(v[c]);
+          mag[c].push_back(std::abs(v[c]));
+        }
+        nrm.push_back(v.norm());
+      }
+      std::printf(
+          "| %s | %zu | %.2f / %.2f / %.2f | %.2f / %.2f / %.2f | %.2f / %.2f / %.2f | %.2f |\n",
+          name, nrm.size(), median(sgn[0]), median(sgn[1]), median(sgn[2]), median(mag[0]),
+          median(mag[1]), median(mag[2]), percentile(mag[0], 0.95), percentile(mag[1], 0.95),
+          percentile(mag[2], 0.95), median(nrm));
+    }
+  }
   if (e.total > 0)
     std::printf(
         "\nErrors within 3 reported sd (root centres, q_seg_imu, p_seg_imu): %d of %d (%.1f "

@@ -162,20 +162,30 @@ struct Refinement {
         } else {
           problem.SetParameterBlockConstant(&p.pro_per_flex[i]);
         }
-        add_block(&p.tissue_drift[i], 1);
-        if (J.relative.size() >= kMinHingeSamples && o.tissue_drift_sigma > 0) {
+        // The tissue drift e only where it is fitted; elsewhere it is 0 and the residual goes
+        // without its block (a smaller Jet: RelativeHingeNoDriftCost::Create).
+        const bool drift = J.relative.size() >= kMinHingeSamples && o.tissue_drift_sigma > 0;
+        if (drift) {
+          add_block(&p.tissue_drift[i], 1);
           problem.AddResidualBlock(CouplingPrior::Create(o.tissue_drift_sigma), nullptr,
                                    &p.tissue_drift[i]);
         } else {
-          problem.SetParameterBlockConstant(&p.tissue_drift[i]);
+          p.tissue_drift[i] = 0.0;
         }
         if (J.relative.size() >= kMinHingeSamples) {
           relative_hinge[i] = true;
           for (const RelativeSample& h : J.relative)
-            hinge_ids[i].push_back(problem.AddResidualBlock(
-                RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
-                new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(), p.x[ch].data(),
-                p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i], &p.tissue_drift[i]));
+            hinge_ids[i].push_back(
+                drift ? problem.AddResidualBlock(
+                            RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
+                            new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(),
+                            p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i],
+                            &p.tissue_drift[i])
+                      : problem.AddResidualBlock(RelativeHingeNoDriftCost::Create(
+                                                     h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
+                                                 new ceres::CauchyLoss(o.robust_scale_sigma),
+                                                 p.x[par].data(), p.x[ch].data(), p.j_p[i].data(),
+                                                 p.j_c[i].data(), &p.pro_per_flex[i]));
           problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, p.x[par].data(),
                                    p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(),
                                    &p.pro_per_flex[i]);

@@ -115,6 +115,9 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
   check(RelativeHingeCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dc, 0.6, 0.05),
         {x.data(), xc.data(), jp.data(), jc.data(), &cpl, &drift},
         {sphere, sphere, sphere, sphere, nullptr, nullptr});
+  check(RelativeHingeNoDriftCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dc, 0.6, 0.05),
+        {x.data(), xc.data(), jp.data(), jc.data(), &cpl},
+        {sphere, sphere, sphere, sphere, nullptr});
   check(UniversalJointCost::Create(Dp, Dc, 0.01),
         {x.data(), xc.data(), jp.data(), jc.data(), &cpl, ac.data()},
         {sphere, sphere, sphere, sphere, nullptr, sphere});
@@ -252,6 +255,47 @@ TEST(Costs, RelativeHingeRecoversTheTissueDrift) {
   EXPECT_NEAR(drift, J.e, 1e-6) << summary.BriefReport();
   EXPECT_NEAR(cpl, J.c, 1e-6);
   EXPECT_LT(std::acos(std::min(1.0, std::abs(jc.normalized().dot(J.f)))), 1e-6);
+}
+
+// The variant without the tissue-drift block is the full residual at e = 0 (values and
+// Jacobians of the shared blocks), and differs from it at e != 0.
+TEST(Costs, RelativeHingeWithoutDriftIsTheResidualAtZeroDrift) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 5; ++trial) {
+    Vec3d xp = rnd(rng).normalized(), xc = (xp + 0.2 * rnd(rng)).normalized();
+    Vec3d jp = xp.cross(rnd(rng)).normalized(), jc = xc.cross(rnd(rng)).normalized();
+    double c = 0.05 * (trial - 2), e = 0.0;
+    const Vec3d w_c = rnd(rng, 3.0), v_p = rnd(rng, 3.0);
+    const Mat3d Dc =
+        Quatd(Eigen::AngleAxisd(0.4 + trial, rnd(rng).normalized())).toRotationMatrix();
+    std::unique_ptr<ceres::CostFunction> full(RelativeHingeCost::Create(w_c, v_p, Dc, 0.7, 0.05));
+    std::unique_ptr<ceres::CostFunction> lean(
+        RelativeHingeNoDriftCost::Create(w_c, v_p, Dc, 0.7, 0.05));
+    ASSERT_EQ(full->num_residuals(), 3);
+    ASSERT_EQ(lean->num_residuals(), 3);
+    ASSERT_EQ(lean->parameter_block_sizes().size(), 5u);
+    const double* pf[6] = {xp.data(), xc.data(), jp.data(), jc.data(), &c, &e};
+    double rf[3], rl[3];
+    double Jf[5][9], Jl[5][9], Je[3];
+    double* jf[6] = {Jf[0], Jf[1], Jf[2], Jf[3], Jf[4], Je};
+    double* jl[5] = {Jl[0], Jl[1], Jl[2], Jl[3], Jl[4]};
+    ASSERT_TRUE(full->Evaluate(pf, rf, jf));
+    ASSERT_TRUE(lean->Evaluate(pf, rl, jl));
+    double size = 0.0;
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_DOUBLE_EQ(rl[r], rf[r]);
+      size += std::abs(rf[r]);
+    }
+    EXPECT_GT(size, 1e-3);  // a residual that is not trivially zero
+    for (int b = 0; b < 5; ++b)
+      for (int k = 0; k < (b == 4 ? 3 : 9); ++k) EXPECT_DOUBLE_EQ(Jl[b][k], Jf[b][k]);
+    // With a drift the full residual moves; the lean one cannot see it.
+    e = 0.05;
+    ASSERT_TRUE(full->Evaluate(pf, rf, nullptr));
+    double moved = 0.0;
+    for (int r = 0; r < 3; ++r) moved += std::abs(rf[r] - rl[r]);
+    EXPECT_GT(moved, 1e-4);
+  }
 }
 
 TEST(Costs, LeverArmResidualVanishesAtTheJointCentre) {

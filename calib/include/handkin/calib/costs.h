@@ -227,6 +227,27 @@ struct RelativeHingeCost {
   double phi_, s_;
 };
 
+/* RelativeHingeCost with e = 0 and no e block (x_p, x_c, j_p, j_c, c): where the tissue drift is
+ * not fitted (FitOptions::tissue_drift_sigma = 0, the default) e would be a constant block, which
+ * still widens every Jet by one derivative (14 → 13). Same residual, same Jacobians.
+ */
+struct RelativeHingeNoDriftCost {
+  RelativeHingeNoDriftCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c, double phi_rad,
+                           double sigma_rad_s)
+      : cost_(w_c, v_p, D_c, phi_rad, sigma_rad_s) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, T* r) const {
+    const T e(0.0);
+    return cost_(x_p, x_c, j_p, j_c, c, &e, r);
+  }
+  static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c,
+                                     double phi_rad, double sigma_rad_s) {
+    return new ceres::AutoDiffCostFunction<RelativeHingeNoDriftCost, 3, 3, 3, 3, 3, 1>(
+        new RelativeHingeNoDriftCost(w_c, v_p, D_c, phi_rad, sigma_rad_s));
+  }
+  RelativeHingeCost cost_;
+};
+
 /* Prior of a joint's pronation per flexion c (rad/rad; coupled_axis()): r = c / σ. Also the
  * prior of the tissue drift e (same form). */
 struct CouplingPrior {
