@@ -17,6 +17,7 @@ finger:   # one relative-orientation filter per finger and thumb (estimator/.../
   gyr_noise_rad_s_sqrt_hz: 5.0e-4       # Table 1 e_omega (5e-4), read as a density; LSM330DLC datasheet 0.03 dps/sqrt(Hz)
   gyr_bias_rw_rad_s2_sqrt_hz: 1.0e-4    # Table 1 e_b (1e-4), read as the bias random-walk density
   gyr_motion_noise_rad_sqrt_rad: 0.005  # rotation variance k^2 |theta| per step for the gyroscope's scale/misalignment errors (handkin; chosen on simulated flat_repeat/mold_repeat/rapid, docs/estimator.md)
+  magfree_thumb_motion_noise_rad_sqrt_rad: 0.015  # the same k for the thumb without a magnetometer pair (use_magnetometer false or none seen yet): its CMC is free, so only the accelerometer pairs, as the hand tilts, correct its heading then; the fingers keep the value above (handkin; chosen among 0.005/0.0075/0.01/0.015/0.02 on the magnetometer-free study, docs/estimator.md), rad/sqrt(rad) (>= 0; 0: no motion noise)
   acc_noise_m_s2: 4.0e-2                # Table 1 e_a (4e-2 m/s^2), 1-sigma of one sample
   acc_gate_m_s2: 1.0                    # eq. 27 epsilon_a for accelerometer pairs (paper: no value), m/s^2
   acc_gyr_gate_rad_s: 20.0              # eq. 28 epsilon_b (paper: no value); loose because the lever arms are compensated, rad/s

@@ -299,6 +299,11 @@ void FingerFilter::time_update_(const FingerInput& in) {
     dt = p_.max_dt_s;
     ++s_.diagnostics.gaps;
   }
+  // Motion noise k: its own value for the thumb without a magnetometer pair (the condition of
+  // the magnetometer-free abduction prior in constraint_updates_).
+  const double k_motion = (g_.thumb && (!p_.use_magnetometer || !s_.mag_seen))
+                              ? p_.magfree_thumb_motion_noise_rad_sqrt_rad
+                              : p_.gyr_motion_noise_rad_sqrt_rad;
   std::array<Vec3d, kFingerSensors> theta;
   std::array<double, kFingerSensors> noise_var;  // rate noise variance of one step, (rad/s)^2
   for (int s = 0; s < kFingerSensors; ++s) {
@@ -314,10 +319,7 @@ void FingerFilter::time_update_(const FingerInput& in) {
     noise_var[s] = n * n / dt;
     // Scale-factor / misalignment errors: angle variance k^2 |theta| per step, as a rate
     // variance (G carries dt).
-    if (p_.gyr_motion_noise_rad_sqrt_rad > 0.0) {
-      const double k = p_.gyr_motion_noise_rad_sqrt_rad;
-      noise_var[s] += k * k * theta[s].norm() / (dt * dt);
-    }
+    if (k_motion > 0.0) noise_var[s] += k_motion * k_motion * theta[s].norm() / (dt * dt);
     if (in.has_gyr[s]) s_.clipped_last[s] = in.gyr_clipped[s];
   }
 

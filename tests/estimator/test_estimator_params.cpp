@@ -71,6 +71,10 @@ TEST(EstimatorParams, UnknownMissingAndBadValuesAreErrorsWithTheirPath) {
   EXPECT_NE(with("magfree_abd_sigma_deg", "x").find("finger.magfree_abd_sigma_deg"),
             std::string::npos);
   EXPECT_EQ(with("magfree_abd_sigma_deg", "0"), "");  // 0: off
+  EXPECT_NE(with("magfree_thumb_motion_noise_rad_sqrt_rad", "-0.01")
+                .find("finger.magfree_thumb_motion_noise_rad_sqrt_rad = -0.01"),
+            std::string::npos);
+  EXPECT_EQ(with("magfree_thumb_motion_noise_rad_sqrt_rad", "0"), "");  // 0: off
   EXPECT_NE(with("mcp_abd_huber_deg", "[1]").find("finger.mcp_abd_huber_deg"), std::string::npos);
   EXPECT_EQ(with("mcp_abd_huber_deg", "0"), "");  // 0: plain Gaussian prior
   EXPECT_EQ(with("rest_gyr_rad_s", "0"), "");     // 0: no zero-rate update

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
 
 #include "handkin/estimator/finger_filter.h"
 #include "handkin/model/kinematics.h"
@@ -166,14 +167,29 @@ double rotation_trace(const FingerFilter& f) { return f.state().P.topLeftCorner<
 
 // gyr_motion_noise: the rotation covariance grows by k^2 |theta| per axis of each joint the
 // turning sensor drives (two joints for a medial segment: 6 k^2 |theta| in the trace), and not
-// at all without rotation.
+// at all without rotation. k is magfree_thumb_motion_noise for the thumb without a magnetometer
+// pair, else gyr_motion_noise; the other one is not used (bitwise).
 TEST(FingerFilter, MotionNoiseGrowsWithTheAngleTurned) {
   const double k = 0.02, dt = 0.005;
-  auto growth = [&](double k_, double w) {
+  auto growth = [&](double k_gyr, double k_thumb_free, bool thumb, bool with_mag, double w) {
     FingerFilterParams p;
-    p.gyr_motion_noise_rad_sqrt_rad = k_;
-    FingerFilter f(FingerGeometry{}, p);
-    f.step(rest_input(0));
+    p.gyr_motion_noise_rad_sqrt_rad = k_gyr;
+    p.magfree_thumb_motion_noise_rad_sqrt_rad = k_thumb_free;
+    FingerGeometry g;
+    g.thumb = thumb;
+    FingerFilter f(g, p);
+    FingerInput in0 = rest_input(0);
+    f.step(in0);
+    if (with_mag) {
+      // The same instant again with a magnetometer pair only (no time to integrate): the pair
+      // is seen from here on.
+      in0.has_gyr.fill(false);
+      in0.has_acc.fill(false);
+      in0.has_mag_hand = in0.has_mag_tip = true;
+      in0.mag_hand_ut = in0.mag_tip_ut = Vec3d(20, 0, -40);
+      f.step(in0);
+      EXPECT_TRUE(f.state().mag_seen);
+    }
     const double before = rotation_trace(f);
     FingerInput in = rest_input(static_cast<std::int64_t>(dt * 1e9));
     in.has_acc.fill(false);  // time update only
@@ -181,11 +197,24 @@ TEST(FingerFilter, MotionNoiseGrowsWithTheAngleTurned) {
     f.step(in);
     return rotation_trace(f) - before;
   };
-  EXPECT_NEAR(growth(k, 0.0), growth(0.0, 0.0), 1e-15);
-  for (double w : {4.0, 10.0, 20.0}) {
-    const double theta = 0.5 * w * dt;  // trapezoid from the rest sample
-    const double extra = growth(k, w) - growth(0.0, w);
-    EXPECT_NEAR(extra, 6.0 * k * k * theta, 0.02 * 6.0 * k * k * theta) << "w " << w;
+  for (bool thumb : {false, true}) {
+    for (bool with_mag : {true, false}) {
+      const bool free_thumb = thumb && !with_mag;
+      const double kg = free_thumb ? 0.0 : k, kt = free_thumb ? k : 0.0;  // the k that is used
+      const std::string what =
+          std::string(thumb ? "thumb" : "finger") + (with_mag ? "" : " magfree");
+      EXPECT_NEAR(growth(kg, kt, thumb, with_mag, 0.0), growth(0.0, 0.0, thumb, with_mag, 0.0),
+                  1e-15)
+          << what;
+      for (double w : {4.0, 10.0, 20.0}) {
+        const double theta = 0.5 * w * dt;  // trapezoid from the rest sample
+        const double none = growth(0.0, 0.0, thumb, with_mag, w);
+        EXPECT_NEAR(growth(kg, kt, thumb, with_mag, w) - none, 6.0 * k * k * theta,
+                    0.02 * 6.0 * k * k * theta)
+            << "w " << w << " " << what;
+        EXPECT_EQ(growth(kt, kg, thumb, with_mag, w), none) << "w " << w << " " << what;
+      }
+    }
   }
 }
 

@@ -25,7 +25,8 @@
 //   db_s' = db_s + n_bs,
 // with n_s the gyroscope white noise (density gyr_noise) and n_bs the bias random walk (eq. 20);
 // the motion noise adds the variance gyr_motion_noise^2 |theta_s| per axis to n_s dt (scale-factor
-// and misalignment errors grow with the angle turned).
+// and misalignment errors grow with the angle turned; magfree_thumb_motion_noise for the
+// thumb without a magnetometer pair).
 //
 // Measurement updates (eq. 12-15, Joseph form, the error injected and reset after each):
 //  - accelerometer pair of joint j (eq. 23, 25, 26): the specific forces of parent and child
@@ -79,6 +80,20 @@ struct FingerFilterParams {
   /// step (rad), k in rad/sqrt(rad). 0: off (handkin; the paper has no such term;
   /// docs/estimator.md).
   double gyr_motion_noise_rad_sqrt_rad = 0.005;
+  /// The same k for the THUMB without a magnetometer pair (use_magnetometer false, or no pair
+  /// seen yet; the condition of magfree_abd_sigma_deg), rad/sqrt(rad); 0: no motion noise then.
+  /// The thumb's CMC is a free ball joint for the filter (no constraint, no prior), so without
+  /// the fingertip magnetometer the rotation about gravity that the gyroscopes' scale and
+  /// misalignment errors build up while the hand and thumb turn is corrected only by the
+  /// accelerometer pairs as the hand tilts, and only as fast as the covariance lets them: with
+  /// 0.005 (tuned with magnetometers) the thumb's distal segment drifted to 10 deg about gravity
+  /// in simulated pinch. The errors are the same with a magnetometer; what differs is what
+  /// corrects them. The fingers keep gyr_motion_noise: their chains carry the biased
+  /// constraints and the MCP abduction prior, which a larger covariance lets move the direction
+  /// no pair sees (0.01 on every finger: magnetometer-free mold_repeat +22 % / +27 %). Handkin;
+  /// chosen among 0.005 / 0.0075 / 0.01 / 0.015 / 0.02 on the magnetometer-free study
+  /// (docs/estimator.md "Magnetometer-free pinch: the thumb's motion noise").
+  double magfree_thumb_motion_noise_rad_sqrt_rad = 0.015;
   // --- accelerometer pairs (eq. 23, 26-28) ---
   double acc_noise_m_s2 = 4e-2;      ///< 1-sigma of one accelerometer sample (Table 1 e_a)
   double acc_gate_m_s2 = 1.0;        ///< eq. 27 epsilon_a: max ||f_p| - |f_c||, m/s^2
