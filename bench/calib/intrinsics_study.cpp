@@ -69,6 +69,12 @@ std::vector<double> heading_errors(const calib::CalibRecording& rec, SensorId s,
   return out;
 }
 
+std::string fmtv(const Vec3d& v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.3f %.3f %.3f", v.x(), v.y(), v.z());
+  return b;
+}
+
 double rms(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x * x;
@@ -146,7 +152,7 @@ int main(int argc, char** argv) {
   int first = 1, last = 5;
   double static_s = 0.0;
   bool disturbance = false, detail = false, heading = false;
-  Coverage cov_gyr, cov_ell, cov_att;
+  Coverage cov_gyr, cov_ell, cov_att, cov_att_model;
   std::vector<double> head_truth, head_fitted, head_none;
   calib::AttitudeMagOptions aopt;
   for (int i = 1; i < argc; ++i) {
@@ -287,6 +293,13 @@ int main(int argc, char** argv) {
         att_err = (att->hard_iron_ut - h_t).norm();
         st.attitude_ut.push_back(att_err);
         st.sd_ut.push_back(att->hard_iron_sd_ut.norm());
+        if (s == kHandSensor) {
+          cov_att_model.add(att->hard_iron_ut, h_t, att->hard_iron_model_sd_ut);
+          if (detail)
+            std::printf("    hand h err %s | sd %s | model-only sd %s | own acc rms %.3f m/s2\n",
+                        fmtv(att->hard_iron_ut - h_t).c_str(), fmtv(att->hard_iron_sd_ut).c_str(),
+                        fmtv(att->hard_iron_model_sd_ut).c_str(), att->own_acc_rms_m_s2);
+        }
         for (int a = 0; a < 3; ++a) {
           ++st.total3;
           if (std::abs(att->hard_iron_ut[a] - h_t[a]) <= 3.0 * att->hard_iron_sd_ut[a])
@@ -353,6 +366,7 @@ int main(int argc, char** argv) {
   cov_gyr.print("gyroscope bias (mrad/s)", 1e3);
   cov_ell.print("ellipsoid hard iron (uT)", 1.0);
   cov_att.print("attitude-aided hard iron (uT)", 1.0);
+  cov_att_model.print("attitude-aided, model-only sd (uT)", 1.0);
   if (heading)
     std::printf(
         "\n| estimator on `flexion` | hand heading rms, median / worst (deg) |\n|---|--:|\n"

@@ -612,10 +612,47 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
         info(crs.cols[a], crs.cols[b]) += crs.values[a] * crs.values[b];
   const Eigen::MatrixXd cov =
       info.ldlt().solve(Eigen::MatrixXd::Identity(info.rows(), info.cols()));
-  const Mat3d Ch = cov.block<3, 3>(6, 6);
+  const Mat3d Ch_model = cov.block<3, 3>(6, 6);
+  for (int i = 0; i < 3; ++i)
+    out.hard_iron_model_sd_ut[i] = std::sqrt(std::max(0.0, Ch_model(i, i)));
+  Mat3d Ch = Ch_model;
+  if (opt.use_accelerometer && opt.own_acceleration_covariance) {
+    // The hand's own acceleration in the windows (see AttitudeMagCalibration): per window the
+    // mean square of d_i = |a_i - b_a| - g less the accelerometer's white noise (half the mean
+    // square of successive differences), as an error of the window's mean that does not average
+    // down over the window, propagated with the windows' rows of the information.
+    const int n_mag = 3 * static_cast<int>(clean.size());
+    const Vec3d ba(p.ba[0], p.ba[1], p.ba[2]);
+    Eigen::MatrixXd own = Eigen::MatrixXd::Zero(info.rows(), info.cols());
+    double q_sum = 0.0;
+    for (std::size_t w = 0; w < windows.size(); ++w) {
+      const double g0 = (piece[windows[w].piece]->rest_acc_m_s2 - ba).norm();
+      const std::vector<Vec3d>& acc = windows[w].a;
+      double ms = 0.0, diff = 0.0, prev = 0.0;
+      for (std::size_t i = 0; i < acc.size(); ++i) {
+        const double d = (acc[i] - ba).norm() - g0;
+        ms += d * d;
+        if (i > 0) diff += (d - prev) * (d - prev);
+        prev = d;
+      }
+      ms /= static_cast<double>(acc.size());
+      const double noise = acc.size() > 1 ? 0.5 * diff / static_cast<double>(acc.size() - 1) : 0.0;
+      const double q = std::max(0.0, ms - noise);
+      q_sum += q;
+      // The window's whitened rows (3 × parameters) from the information's Jacobian.
+      Eigen::MatrixXd Jw = Eigen::MatrixXd::Zero(3, info.cols());
+      for (int j = 0; j < 3; ++j) {
+        const int row = n_mag + 3 * static_cast<int>(w) + j;
+        for (int a = crs.rows[row]; a < crs.rows[row + 1]; ++a) Jw(j, crs.cols[a]) = crs.values[a];
+      }
+      own += (q / (sigma_a * sigma_a)) * Jw.transpose() * Jw;
+    }
+    out.own_acc_rms_m_s2 = windows.empty() ? 0.0 : std::sqrt(q_sum / windows.size());
+    Ch = Ch_model + (cov * own * cov).block<3, 3>(6, 6);
+  }
   const Eigen::Matrix<double, 6, 6> Cs = cov.block<6, 6>(0, 6 - 6);
   for (int i = 0; i < 3; ++i) out.hard_iron_sd_ut[i] = std::sqrt(std::max(0.0, Ch(i, i)));
-  Eigen::SelfAdjointEigenSolver<Mat3d> esh(Ch);
+  Eigen::SelfAdjointEigenSolver<Mat3d> esh(Ch_model);
   out.hard_iron_min_information = 1.0 / std::max(1e-300, esh.eigenvalues()[2]);
   out.hard_iron_worst_direction = esh.eigenvectors().col(2);
   const int sidx[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
@@ -645,7 +682,9 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
                           fmt(out.sigma_ut, 2) + " uT)";
   if (worst_sd <= opt.identified_sd_ut) {
     out.hard_iron_verdict = Verdict::kIdentified;
-    out.hard_iron_reason = how + ": hard-iron sd " + vec_str(out.hard_iron_sd_ut) + " uT";
+    out.hard_iron_reason = how + ": hard-iron sd " + vec_str(out.hard_iron_sd_ut) +
+                           " uT (model alone " + vec_str(out.hard_iron_model_sd_ut) +
+                           ", own acceleration rms " + fmt(out.own_acc_rms_m_s2, 2) + " m/s^2)";
   } else if (worst_sd <= opt.weak_sd_ut) {
     out.hard_iron_verdict = Verdict::kWeak;
     out.hard_iron_reason = how + ": hard iron weakly determined along " +
@@ -932,6 +971,25 @@ std::optional<GyrBiasEstimate> gyr_bias_estimate(const std::vector<CalibRecordin
   return out;
 }
 
+namespace {
+
+/// Allan fit of each axis of a channel (more than 1000 samples), appended to N and K.
+void allan_per_axis(const RawChannel& ch, std::vector<double>& N, std::vector<double>& K) {
+  if (ch.v.size() <= 1000) return;
+  const double dt = median_step(ch.t_s);
+  std::vector<double> x;
+  x.reserve(ch.v.size());
+  for (int a = 0; a < 3; ++a) {
+    x.clear();
+    for (const Vec3d& v : ch.v) x.push_back(v[a]);
+    const AllanFit f = fit_allan(x, dt);
+    N.push_back(f.noise_density);
+    K.push_back(f.random_walk);
+  }
+}
+
+}  // namespace
+
 void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& options,
                     HandModel& model) {
   // Below this coverage the ellipsoid's centre is poorly determined along the missing directions
@@ -947,29 +1005,8 @@ void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& o
   for (const CalibRecording& r : recs) {
     if (r.meta.protocol != "static") continue;
     for (SensorId s = 0; s < kNumSensors; ++s) {
-      const RawSensor& raw = r.raw[s];
-      if (raw.gyr.v.size() > 1000) {
-        const double dt = median_step(raw.gyr.t_s);
-        for (int a = 0; a < 3; ++a) {
-          std::vector<double> x;
-          x.reserve(raw.gyr.v.size());
-          for (const Vec3d& v : raw.gyr.v) x.push_back(v[a]);
-          const AllanFit f = fit_allan(x, dt);
-          gN.push_back(f.noise_density);
-          gK.push_back(f.random_walk);
-        }
-      }
-      if (raw.acc.v.size() > 1000) {
-        const double dt = median_step(raw.acc.t_s);
-        for (int a = 0; a < 3; ++a) {
-          std::vector<double> x;
-          x.reserve(raw.acc.v.size());
-          for (const Vec3d& v : raw.acc.v) x.push_back(v[a]);
-          const AllanFit f = fit_allan(x, dt);
-          aN.push_back(f.noise_density);
-          aK.push_back(f.random_walk);
-        }
-      }
+      allan_per_axis(r.raw[s].gyr, gN, gK);
+      allan_per_axis(r.raw[s].acc, aN, aK);
     }
   }
   std::optional<ImuNoise> noise;

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -51,6 +52,43 @@ Mat3d soft_iron_matrix(std::mt19937_64& rng) {
   E << n(rng), n(rng), n(rng), 0, n(rng), n(rng), 0, 0, n(rng);
   E.triangularView<Eigen::StrictlyLower>() = E.transpose().triangularView<Eigen::StrictlyLower>();
   return Mat3d::Identity() + E;
+}
+
+/// A simulated recording of `protocol` (SPEC §7) and what make_recording() makes of it.
+struct Simulated {
+  sim::SimRecording rec;
+  CalibRecording cr;
+};
+Simulated simulated(const std::string& protocol, std::uint64_t seed, unsigned fingers) {
+  sim::SimOptions so;
+  so.protocol = protocol;
+  so.seed = seed;
+  so.fingers = fingers;
+  Simulated out{sim::simulate(so), {}};
+  out.cr = make_recording(out.rec.meta, out.rec.samples, protocol);
+  return out;
+}
+
+/// The intrinsics step (add_intrinsics) into an empty model with a fit report and, when asked,
+/// an uncertainty block.
+HandModel intrinsics_of(const std::vector<CalibRecording>& recs, bool uncertainty = true) {
+  HandModel m;
+  m.fit = FitReport{};
+  if (uncertainty) m.uncertainty = ModelUncertainty{};
+  add_intrinsics(recs, FitOptions{}, m);
+  return m;
+}
+
+/// The fit report of m has a verdict for `parameter`, and it is v.
+void expect_verdict(const HandModel& m, const std::string& parameter, Verdict v) {
+  ASSERT_TRUE(m.fit.has_value());
+  bool found = false;
+  for (const ParameterVerdict& pv : m.fit->verdicts)
+    if (pv.parameter == parameter) {
+      found = true;
+      EXPECT_EQ(pv.verdict, v) << parameter << ": " << pv.reason;
+    }
+  EXPECT_TRUE(found) << "no verdict for " << parameter;
 }
 
 TEST(Magnetometer, RecoversKnownHardAndSoftIron) {
@@ -117,6 +155,9 @@ struct TurnSpec {
   /// Amplitude of the hand's own acceleration per axis (sinusoids of 2.7-3.7 s period), m/s²:
   /// 0.1 is a hand turning about the wrist with some sway.
   double acc_sway_m_s2 = 0.1;
+  /// The IMU's offset from the centre of the turns (IMU axes, m): its centripetal and tangential
+  /// acceleration, d²/dt² (R_G_imu r), follows the turns (0: turns about the IMU itself).
+  Vec3d lever_arm_m = Vec3d::Zero();
   double gyr_noise_rad_s = 5.2e-3;  ///< per grid sample (5.2e-4 rad/s/√Hz at 100 Hz)
   double mag_noise_ut = 0.2;
 };
@@ -162,8 +203,14 @@ CalibRecording turning_hand(const TurnSpec& sp, const Mat3d& D, const Vec3d& h,
                             sp.gyr_noise_rad_s * Vec3d(g(rng), g(rng), g(rng)));
     ser.dgyr_rad_s2.push_back((Mat3d::Identity() + sp.gyr_error) * dw);
     // Gravity, the hand's own acceleration, a bias and noise.
-    const Vec3d lin =
+    Vec3d lin =
         sp.acc_sway_m_s2 * Vec3d(std::sin(2.3 * t), std::cos(1.7 * t), std::sin(3.1 * t + 1));
+    if (!sp.lever_arm_m.isZero()) {
+      const double e2 = 1e-3;
+      lin += (turn_orientation(sp, t + e2) * sp.lever_arm_m - 2.0 * (q * sp.lever_arm_m) +
+              turn_orientation(sp, t - e2) * sp.lever_arm_m) /
+             (e2 * e2);
+    }
     ser.acc_m_s2.push_back(q.conjugate() * (Vec3d(0, 0, 9.81) + lin) + sp.acc_bias_m_s2 +
                            0.02 * Vec3d(g(rng), g(rng), g(rng)));
     Vec3d m = D * (q.conjugate() * B_G) + h + sp.mag_noise_ut * Vec3d(g(rng), g(rng), g(rng));
@@ -226,6 +273,56 @@ TEST(MagnetometerAttitude, HardIronWithinAThirdOfAMicroteslaWithoutGyroscopeScal
   }
 }
 
+TEST(MagnetometerAttitude, HardIronSdCoversTheHandsOwnAcceleration) {
+  // The IMU 15 cm from the centre of the turns: its centripetal and tangential acceleration
+  // follows the turns, so part of it is common to the accelerometer windows and correlated with
+  // the gyroscope's errors (1 % scale/misalignment); the fit absorbs it, and the model's
+  // covariance (white window errors of the windows' spread) under-covers (measured worst
+  // |err|/sd 3.7). The own-acceleration term, from | |a| - g | in the windows, covers it
+  // (measured worst 1.4). On clean data (no own acceleration) the term vanishes: sd within 7 %
+  // of the model's (measured).
+  double worst_model = 0.0, worst = 0.0;
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    std::mt19937_64 rng(400 + seed);
+    const Mat3d D = soft_iron_matrix(rng);
+    std::normal_distribution<double> hn(0.0, 8.0), en(0.0, 0.01);
+    const Vec3d h(hn(rng), hn(rng), hn(rng));
+    TurnSpec sp;
+    sp.acc_sway_m_s2 = 0.0;
+    sp.lever_arm_m = Vec3d(0.15, 0.02, 0.03);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) sp.gyr_error(i, j) = en(rng);
+    const CalibRecording rec = turning_hand(sp, D, h, rng);
+    const auto am = fit_magnetometer_attitude({rec}, kHandSensor, DataOptions{});
+    ASSERT_TRUE(am.has_value());
+    // √(mean q_w): the lever arm's acceleration along gravity, less the 0.02 m/s² noise.
+    EXPECT_GT(am->own_acc_rms_m_s2, 0.1) << "seed " << seed;
+    EXPECT_LT(am->own_acc_rms_m_s2, 0.4) << "seed " << seed;
+    for (int a = 0; a < 3; ++a) {
+      const double err = std::abs(am->hard_iron_ut[a] - h[a]);
+      worst_model = std::max(worst_model, err / am->hard_iron_model_sd_ut[a]);
+      worst = std::max(worst, err / am->hard_iron_sd_ut[a]);
+      EXPECT_GE(am->hard_iron_sd_ut[a], am->hard_iron_model_sd_ut[a]);
+    }
+  }
+  EXPECT_GT(worst_model, 3.0) << "the model's sd alone covers: the test shows nothing";
+  EXPECT_LT(worst, 3.0);
+  for (std::uint64_t seed : {1u, 2u}) {
+    std::mt19937_64 rng(500 + seed);
+    const Mat3d D = soft_iron_matrix(rng);
+    TurnSpec sp;
+    sp.acc_sway_m_s2 = 0.0;
+    const CalibRecording rec = turning_hand(sp, D, Vec3d(4, -7, 3), rng);
+    const auto am = fit_magnetometer_attitude({rec}, kHandSensor, DataOptions{});
+    ASSERT_TRUE(am.has_value());
+    EXPECT_LT(am->own_acc_rms_m_s2, 0.01) << "seed " << seed;
+    for (int a = 0; a < 3; ++a)
+      EXPECT_LT(am->hard_iron_sd_ut[a], 1.1 * am->hard_iron_model_sd_ut[a])
+          << "seed " << seed << " axis " << a << ": sd " << am->hard_iron_sd_ut[a] << ", model's "
+          << am->hard_iron_model_sd_ut[a];
+  }
+}
+
 TEST(MagnetometerAttitude, SoftIronShapeTowardTruthOrPrior) {
   // The soft iron's shape is learnt from the turns or left to the prior toward I: never worse
   // than I by more than the noise.
@@ -277,17 +374,9 @@ TEST(MagnetometerAttitude, RefusesAStillHand) {
     EXPECT_EQ(am->soft_iron_verdict, Verdict::kNotExcited) << am->soft_iron_reason;
   }
   // And add_intrinsics writes no hard iron for it, with the reason.
-  HandModel m;
-  m.fit = FitReport{};
-  add_intrinsics({rec}, FitOptions{}, m);
+  HandModel m = intrinsics_of({rec}, false);
   EXPECT_FALSE(m.intrinsics[kHandSensor].mag_hard_iron_ut.has_value());
-  bool found = false;
-  for (const ParameterVerdict& v : m.fit->verdicts)
-    if (v.parameter == "intrinsics.hand.mag_soft_iron") {
-      found = true;
-      EXPECT_EQ(v.verdict, Verdict::kNotExcited) << v.reason;
-    }
-  EXPECT_TRUE(found);
+  expect_verdict(m, "intrinsics.hand.mag_soft_iron", Verdict::kNotExcited);
 }
 
 TEST(MagnetometerAttitude, StrapdownJacobianMatchesAPerturbedBias) {
@@ -399,12 +488,7 @@ TEST(MagnetometerAttitude, CostsPassTheGradientChecker) {
 TEST(MagnetometerAttitude, SimulatedCalibrationRecoversTheHandsHardIron) {
   // The simulator's `calibration` protocol (hand turning roll ±50°, pitch ±25°, yaw ±30°), the
   // hand and the index only: the hand's hard iron against truth.yaml.
-  sim::SimOptions so;
-  so.protocol = "calibration";
-  so.seed = 2;
-  so.fingers = 0x2;
-  const sim::SimRecording rec = sim::simulate(so);
-  const CalibRecording cr = make_recording(rec.meta, rec.samples, "calibration");
+  const auto [rec, cr] = simulated("calibration", 2, 0x2);
   const auto am = fit_magnetometer_attitude({cr}, kHandSensor, DataOptions{});
   ASSERT_TRUE(am.has_value());
   const ImuIntrinsics& t = rec.truth.intrinsics.at(kHandSensor);
@@ -472,15 +556,8 @@ TEST(Allan, RecoversAccelerometerNoiseDensity) {
 TEST(Intrinsics, StaticRecordingGivesTheSimulatorsGyroscopeNoise) {
   // 300 s flat on the table (SPEC §7 `static`), the hand and the thumb: the whole intrinsics step
   // (recording.yaml + samples → imu_noise) against the simulator's true densities.
-  sim::SimOptions so;
-  so.protocol = "static";
-  so.seed = 4;
-  so.fingers = 0x1;
-  const sim::SimRecording rec = sim::simulate(so);
-  const CalibRecording cr = make_recording(rec.meta, rec.samples, "static");
-  HandModel m;
-  m.fit = FitReport{};
-  add_intrinsics({cr}, FitOptions{}, m);
+  const auto [rec, cr] = simulated("static", 4, 0x1);
+  HandModel m = intrinsics_of({cr}, false);
   ASSERT_TRUE(m.imu_noise.has_value());
   ASSERT_TRUE(rec.truth.imu_noise.has_value());
   const ImuNoise& t = *rec.truth.imu_noise;
@@ -642,20 +719,11 @@ TEST(GyroscopeBiasSd, NoRestGivesNoBiasNoSdAndNotExcited) {
   const CalibRecording rec = bias_recording(5.2e-4, 4e-5, Vec3d(0.01, 0, 0), 20.0, {}, rng);
   EXPECT_FALSE(rec.gyr_bias_rad_s[kHandSensor].has_value());
   EXPECT_FALSE(gyr_bias_estimate(rec, kHandSensor, 4e-5).has_value());
-  HandModel m;
-  m.fit = FitReport{};
-  m.uncertainty = ModelUncertainty{};
-  add_intrinsics({rec}, FitOptions{}, m);
+  HandModel m = intrinsics_of({rec});
   EXPECT_FALSE(m.intrinsics[kHandSensor].gyr_bias_rad_s.has_value());
   const auto u = m.uncertainty->intrinsics.find(kHandSensor);
   EXPECT_TRUE(u == m.uncertainty->intrinsics.end() || !u->second.gyr_bias_rad_s.has_value());
-  bool found = false;
-  for (const ParameterVerdict& v : m.fit->verdicts)
-    if (v.parameter == "intrinsics.hand.gyr_bias_rad_s") {
-      found = true;
-      EXPECT_EQ(v.verdict, Verdict::kNotExcited) << v.reason;
-    }
-  EXPECT_TRUE(found);
+  expect_verdict(m, "intrinsics.hand.gyr_bias_rad_s", Verdict::kNotExcited);
 }
 
 TEST(EllipsoidSd, MatchesMonteCarloAndIsUnbiased) {
@@ -698,16 +766,8 @@ TEST(IntrinsicsSd, WrittenToTheUncertaintyBlockAndRoundTrip) {
   // A simulated `calibration` (hand + index): the gyroscope biases and the magnetometers' hard
   // irons carry an sd in the uncertainty block, within 3 sd of truth.yaml, and the model YAML
   // round trip keeps them.
-  sim::SimOptions so;
-  so.protocol = "calibration";
-  so.seed = 3;
-  so.fingers = 0x2;
-  const sim::SimRecording rec = sim::simulate(so);
-  const CalibRecording cr = make_recording(rec.meta, rec.samples, "calibration");
-  HandModel m;
-  m.fit = FitReport{};
-  m.uncertainty = ModelUncertainty{};
-  add_intrinsics({cr}, FitOptions{}, m);
+  const auto [rec, cr] = simulated("calibration", 3, 0x2);
+  HandModel m = intrinsics_of({cr});
   int hard_irons = 0;
   for (const auto& [s, in] : m.intrinsics) {
     const auto& u = m.uncertainty->intrinsics.at(s);
@@ -750,10 +810,7 @@ TEST(IntrinsicsSd, StillSensorGetsNoHardIronSd) {
   TurnSpec sp;
   sp.amp_x_deg = sp.amp_y_deg = 0.0;
   CalibRecording rec = turning_hand(sp, Mat3d::Identity(), Vec3d(5, -3, 8), rng);
-  HandModel m;
-  m.fit = FitReport{};
-  m.uncertainty = ModelUncertainty{};
-  add_intrinsics({rec}, FitOptions{}, m);
+  HandModel m = intrinsics_of({rec});
   EXPECT_FALSE(m.intrinsics[kHandSensor].mag_hard_iron_ut.has_value());
   const auto u = m.uncertainty->intrinsics.find(kHandSensor);
   EXPECT_TRUE(u == m.uncertainty->intrinsics.end() || !u->second.mag_hard_iron_ut.has_value());

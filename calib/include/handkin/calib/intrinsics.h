@@ -270,14 +270,38 @@ struct AttitudeMagOptions {
   double weak_sd_ut = 2.0;
   double weak_ratio = 0.4;
   double not_excited_ratio = 0.8;
+  /// The hard iron's covariance with the own-acceleration term (AttitudeMagCalibration); false:
+  /// the model's (Gauss-Newton) covariance alone.
+  bool own_acceleration_covariance = true;
 };
 
 struct AttitudeMagCalibration {
   Vec3d hard_iron_ut = Vec3d::Zero();
   Mat3d soft_iron = Mat3d::Identity();
   double field_horizontal_ut = 0.0, field_vertical_ut = 0.0;  ///< B_h, B_v (up positive)
-  Vec3d hard_iron_sd_ut = Vec3d::Constant(1e9);               ///< posterior sd per axis, µT
-  Mat3d soft_iron_sd = Mat3d::Constant(1e9);                  ///< posterior sd per entry
+  /* sd per axis of h (µT), as written to the uncertainty block: the model's covariance plus the
+   * hand's own acceleration in the accelerometer windows,
+   *
+   *   Cov_h = [H⁻¹ + H⁻¹ (Σ_w (q_w / σ_a²) J_wᵀ J_w) H⁻¹]_hh,
+   *
+   * H the information (below), J_w the whitened 3 rows of window w, σ_a the windows' sd. The
+   * window's residual error is the mean of the own acceleration a_own over the window, which the
+   * model takes as white with the windows' spread σ_a. But a sensor turning off its rotation
+   * axis accelerates with the turn (centripetal and tangential), so part of a_own is common to
+   * the windows and correlated with the turns: the fit absorbs it into the gyroscope's bias and
+   * scale and the accelerometer's bias, where neither σ_a nor the residuals show it. Its size is
+   * in the data: per sample d_i = |a_i - b_a| - g (g = |ā - b_a| at the anchor rest) is a_own's
+   * component along gravity; q_w = max(0, mean d_i² - ½ mean (d_i+1 - d_i)²), the mean square
+   * less the accelerometer's white noise (successive differences), is taken as a per-axis
+   * variance of the window's mean without averaging down over the window (|mean a| ≤ rms a)
+   * and independent between windows. The gyroscope's scale/misalignment E is a parameter of the
+   * model (prior 0.02), so its uncertainty is already in H⁻¹. On clean data (no own
+   * acceleration) q_w ≈ 0 and the sd is the model's.
+   */
+  Vec3d hard_iron_sd_ut = Vec3d::Constant(1e9);
+  Vec3d hard_iron_model_sd_ut = Vec3d::Constant(1e9);  ///< sd per axis from H⁻¹ alone, µT
+  double own_acc_rms_m_s2 = 0.0;  ///< √(mean q_w) over the windows, m/s² (0 without them)
+  Mat3d soft_iron_sd = Mat3d::Constant(1e9);  ///< posterior sd per entry
   /// Smallest eigenvalue of the information about h (all other parameters marginalised), 1/µT²;
   /// 1/λ is the variance of the worst-determined direction.
   double hard_iron_min_information = 0.0;
