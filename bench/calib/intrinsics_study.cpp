@@ -18,6 +18,8 @@
 // attitude-aided hard iron) and axis, the error against truth.yaml over the sd: the share within
 // 3 sd and the median |error|/sd (0.67 for a calibrated Gaussian sd). The gyroscope bias's truth
 // is the turn-on bias at the recording's start (the bias then random-walks, which its sd covers).
+// The attitude-aided fit's row is repeated with the model's covariance alone (its sd without the
+// own-acceleration term, AttitudeMagCalibration::hard_iron_model_sd_ut) for comparison.
 // --static S adds a `static` recording of S seconds of the same subject and glove to the fit (its
 // Allan fit then gives the bias random walk, and its rests enter the gyroscope bias).
 #include <algorithm>
