@@ -18,6 +18,8 @@
 // attitude-aided hard iron) and axis, the error against truth.yaml over the sd: the share within
 // 3 sd and the median |error|/sd (0.67 for a calibrated Gaussian sd). The gyroscope bias's truth
 // is the turn-on bias at the recording's start (the bias then random-walks, which its sd covers).
+// The attitude-aided fit's row is repeated with the model's covariance alone (its sd without the
+// own-acceleration term, AttitudeMagCalibration::hard_iron_model_sd_ut) for comparison.
 // --static S adds a `static` recording of S seconds of the same subject and glove to the fit (its
 // Allan fit then gives the bias random walk, and its rests enter the gyroscope bias).
 #include <algorithm>
@@ -67,6 +69,12 @@ std::vector<double> heading_errors(const calib::CalibRecording& rec, SensorId s,
     out.push_back(std::atan2(a.cross(b).dot(up), a.dot(b)) * kDegPerRad);
   }
   return out;
+}
+
+std::string fmtv(const Vec3d& v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.3f %.3f %.3f", v.x(), v.y(), v.z());
+  return b;
 }
 
 double rms(const std::vector<double>& v) {
@@ -146,7 +154,7 @@ int main(int argc, char** argv) {
   int first = 1, last = 5;
   double static_s = 0.0;
   bool disturbance = false, detail = false, heading = false;
-  Coverage cov_gyr, cov_ell, cov_att;
+  Coverage cov_gyr, cov_ell, cov_att, cov_att_model;
   std::vector<double> head_truth, head_fitted, head_none;
   calib::AttitudeMagOptions aopt;
   for (int i = 1; i < argc; ++i) {
@@ -287,6 +295,13 @@ int main(int argc, char** argv) {
         att_err = (att->hard_iron_ut - h_t).norm();
         st.attitude_ut.push_back(att_err);
         st.sd_ut.push_back(att->hard_iron_sd_ut.norm());
+        if (s == kHandSensor) {
+          cov_att_model.add(att->hard_iron_ut, h_t, att->hard_iron_model_sd_ut);
+          if (detail)
+            std::printf("    hand h err %s | sd %s | model-only sd %s | own acc rms %.3f m/s2\n",
+                        fmtv(att->hard_iron_ut - h_t).c_str(), fmtv(att->hard_iron_sd_ut).c_str(),
+                        fmtv(att->hard_iron_model_sd_ut).c_str(), att->own_acc_rms_m_s2);
+        }
         for (int a = 0; a < 3; ++a) {
           ++st.total3;
           if (std::abs(att->hard_iron_ut[a] - h_t[a]) <= 3.0 * att->hard_iron_sd_ut[a])
@@ -353,6 +368,7 @@ int main(int argc, char** argv) {
   cov_gyr.print("gyroscope bias (mrad/s)", 1e3);
   cov_ell.print("ellipsoid hard iron (uT)", 1.0);
   cov_att.print("attitude-aided hard iron (uT)", 1.0);
+  cov_att_model.print("attitude-aided, model-only sd (uT)", 1.0);
   if (heading)
     std::printf(
         "\n| estimator on `flexion` | hand heading rms, median / worst (deg) |\n|---|--:|\n"
