@@ -13,11 +13,17 @@ namespace handkin {
 namespace {
 
 /// The model's intrinsics applied to a raw sample, still in the IMU's axes:
-///   gyr - gyr_bias,  acc - acc_bias,  mag_soft_iron * (mag - mag_hard_iron).
+///   T_gyr (gyr - gyr_bias),  T_acc (acc - acc_bias),  mag_soft_iron * (mag - mag_hard_iron).
 ImuSample apply_intrinsics(const ImuSample& raw, const ImuIntrinsics& in) {
   ImuSample s = raw;
-  if (s.has_gyr && in.gyr_bias_rad_s) s.gyr_rad_s -= *in.gyr_bias_rad_s;
-  if (s.has_acc && in.acc_bias_m_s2) s.acc_m_s2 -= *in.acc_bias_m_s2;
+  if (s.has_gyr) {
+    if (in.gyr_bias_rad_s) s.gyr_rad_s -= *in.gyr_bias_rad_s;
+    if (in.gyr_scale_misalignment) s.gyr_rad_s = *in.gyr_scale_misalignment * s.gyr_rad_s;
+  }
+  if (s.has_acc) {
+    if (in.acc_bias_m_s2) s.acc_m_s2 -= *in.acc_bias_m_s2;
+    if (in.acc_scale_misalignment) s.acc_m_s2 = *in.acc_scale_misalignment * s.acc_m_s2;
+  }
   if (s.has_mag) {
     if (in.mag_hard_iron_ut) s.mag_ut -= *in.mag_hard_iron_ut;
     if (in.mag_soft_iron) s.mag_ut = *in.mag_soft_iron * s.mag_ut;

@@ -1,6 +1,7 @@
 #include "handkin/io/model_yaml.h"
 
 #include <sstream>
+#include <utility>
 
 #include "handkin/io/atomic_file.h"
 #include "handkin/io/errors.h"
@@ -81,6 +82,8 @@ void read_intrinsics(const YamlMap& m, HandModel& model) {
     ImuIntrinsics in;
     in.gyr_bias_rad_s = im.get_optional<Vec3d>("gyr_bias_rad_s");
     in.acc_bias_m_s2 = im.get_optional<Vec3d>("acc_bias_m_s2");
+    in.gyr_scale_misalignment = im.get_optional<Mat3d>("gyr_scale_misalignment");
+    in.acc_scale_misalignment = im.get_optional<Mat3d>("acc_scale_misalignment");
     in.mag_hard_iron_ut = im.get_optional<Vec3d>("mag_hard_iron_ut");
     in.mag_soft_iron = im.get_optional<Mat3d>("mag_soft_iron");
     if (!sensor_may_have_magnetometer(*s)) {
@@ -90,8 +93,13 @@ void read_intrinsics(const YamlMap& m, HandModel& model) {
                             " carries no magnetometer (only hand and the *_distal segments "
                             "do), expected no magnetometer intrinsics");
     }
-    if (in.mag_soft_iron && !(in.mag_soft_iron->determinant() > 0))
-      im.problem("mag_soft_iron", "expected an invertible matrix with a positive determinant");
+    const std::pair<const char*, const std::optional<Mat3d>*> matrices[] = {
+        {"gyr_scale_misalignment", &in.gyr_scale_misalignment},
+        {"acc_scale_misalignment", &in.acc_scale_misalignment},
+        {"mag_soft_iron", &in.mag_soft_iron}};
+    for (const auto& [key, mat] : matrices)
+      if (*mat && !((*mat)->determinant() > 0))
+        im.problem(key, "expected an invertible matrix with a positive determinant");
     model.intrinsics[*s] = in;
   }
 }
@@ -307,13 +315,18 @@ std::string model_to_yaml(const HandModel& model) {
     os << "intrinsics:\n";
     for (const auto& [s, in] : model.intrinsics) {
       os << "  " << sensor_name(s) << ":";
-      if (!in.gyr_bias_rad_s && !in.acc_bias_m_s2 && !in.mag_hard_iron_ut && !in.mag_soft_iron) {
+      if (!in.gyr_bias_rad_s && !in.acc_bias_m_s2 && !in.gyr_scale_misalignment &&
+          !in.acc_scale_misalignment && !in.mag_hard_iron_ut && !in.mag_soft_iron) {
         os << " {}\n";
         continue;
       }
       os << "\n";
       if (in.gyr_bias_rad_s) os << "    gyr_bias_rad_s: " << yaml_vec(*in.gyr_bias_rad_s) << "\n";
       if (in.acc_bias_m_s2) os << "    acc_bias_m_s2: " << yaml_vec(*in.acc_bias_m_s2) << "\n";
+      if (in.gyr_scale_misalignment)
+        os << "    gyr_scale_misalignment: " << mat_yaml(*in.gyr_scale_misalignment) << "\n";
+      if (in.acc_scale_misalignment)
+        os << "    acc_scale_misalignment: " << mat_yaml(*in.acc_scale_misalignment) << "\n";
       if (in.mag_hard_iron_ut)
         os << "    mag_hard_iron_ut: " << yaml_vec(*in.mag_hard_iron_ut) << "\n";
       if (in.mag_soft_iron) os << "    mag_soft_iron: " << mat_yaml(*in.mag_soft_iron) << "\n";

@@ -142,6 +142,8 @@ SimRecording simulate(const SimOptions& options) {
     ImuIntrinsics in;
     in.gyr_bias_rad_s = chips[id].b_gyr;
     in.acc_bias_m_s2 = chips[id].b_acc;
+    in.gyr_scale_misalignment = chips[id].C_gyr.inverse();
+    in.acc_scale_misalignment = chips[id].C_acc.inverse();
     if (scenario.has_magnetometer(id)) {
       in.mag_hard_iron_ut = chips[id].h_mag;
       in.mag_soft_iron = chips[id].D_mag.inverse();

@@ -439,14 +439,21 @@ TEST(Faults, SensorTimeoutIsATunableValidatedLikeTheOthers) {
 // After minutes of motion without a rest, the first rest must not turn what the aiding velocity
 // kept of the motion into a tilt correction (it did: a jump of 23 deg at the end of a 5-minute
 // `free` recording, 47 deg after 60 minutes; bench/estimator/long_run). The hand alone is
-// simulated (the fingers play no part in the hand filter).
+// simulated (the fingers play no part in the hand filter). The model is the one `handkin fit`
+// writes, without the chips' scale/misalignment matrices (the case the jump was found in; with
+// them the motion's error is 3.0 deg and the same transient at the rest's start 6.7 deg,
+// docs/hand_filter.md).
 TEST(Faults, FirstRestAfterMinutesOfMotionKeepsTheHandOrientation) {
   sim::SimOptions o;
   o.protocol = "free";
   o.seed = 1;
   o.duration_s = 300.0;
   o.fingers = 0;
-  const sim::SimRecording rec = sim::simulate(o);
+  sim::SimRecording rec = sim::simulate(o);
+  for (auto& [s, in] : rec.truth.intrinsics) {
+    in.gyr_scale_misalignment.reset();
+    in.acc_scale_misalignment.reset();
+  }
   const Result r = run(rec, rec.samples);
   ASSERT_TRUE(r.covariances_ok);
   const double before = hand_worst_deg(rec, r, 280.0, 296.0);

@@ -98,6 +98,7 @@ TEST(Mutations, Model) {
   m.imu_noise = ImuNoise{1e-4, 1e-5, 1e-3, 1e-4};
   ImuIntrinsics in;
   in.mag_soft_iron = Mat3d::Identity();
+  in.gyr_scale_misalignment = Mat3d::Identity() * 1.01;
   m.intrinsics[0] = in;
   FitReport fit;
   fit.method = "functional";

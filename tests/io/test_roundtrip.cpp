@@ -343,6 +343,11 @@ HandModel full_model() {
   ImuIntrinsics prox;
   prox.gyr_bias_rad_s = Vec3d(1e-4, 2e-4, -3e-4);
   prox.acc_bias_m_s2 = Vec3d(0.05, 0, -0.1);
+  Mat3d gyr_t, acc_t;
+  gyr_t << 0.99, 0.004, -0.007, 0.001, 1.012, 0.0031, -0.0052, 0.006, 1.003;
+  acc_t << 1.004, -0.003, 0.002, 0.0001, 0.998, -0.0045, 0.007, 0.0012, 1.0061;
+  prox.gyr_scale_misalignment = gyr_t;
+  prox.acc_scale_misalignment = acc_t;
   m.intrinsics[sensor_id(Finger::kIndex, 0)] = prox;
   m.imu_noise = ImuNoise{1.7e-4, 1.9e-5, 2.0e-3, 3.0e-3};
   ModelUncertainty u;
@@ -407,6 +412,13 @@ TEST(ModelYaml, RoundTripWithAllOptionalBlocks) {
   EXPECT_EQ(*h.mag_soft_iron, *m.intrinsics.at(kHandSensor).mag_soft_iron);
   const ImuIntrinsics& p = r.intrinsics.at(sensor_id(Finger::kIndex, 0));
   EXPECT_EQ(p.acc_bias_m_s2, m.intrinsics.at(sensor_id(Finger::kIndex, 0)).acc_bias_m_s2);
+  EXPECT_FALSE(h.gyr_scale_misalignment.has_value());
+  ASSERT_TRUE(p.gyr_scale_misalignment.has_value());
+  ASSERT_TRUE(p.acc_scale_misalignment.has_value());
+  EXPECT_EQ(*p.gyr_scale_misalignment,
+            *m.intrinsics.at(sensor_id(Finger::kIndex, 0)).gyr_scale_misalignment);
+  EXPECT_EQ(*p.acc_scale_misalignment,
+            *m.intrinsics.at(sensor_id(Finger::kIndex, 0)).acc_scale_misalignment);
   ASSERT_TRUE(r.imu_noise.has_value());
   EXPECT_EQ(r.imu_noise->gyroscope_noise_density, 1.7e-4);
   EXPECT_EQ(r.imu_noise->gyroscope_random_walk, 1.9e-5);

@@ -189,7 +189,8 @@ TEST(ModelYamlErrors, OptionalBlocks) {
                         "thumb_metacarpal"));
   EXPECT_THAT(model_error(kModel + "intrinsics:\n  hand:\n    gyr_bias: [1, 2, 3]\n"),
               HasSubstr("intrinsics.hand.gyr_bias: unknown key, expected one of: "
-                        "gyr_bias_rad_s, acc_bias_m_s2, mag_hard_iron_ut, mag_soft_iron"));
+                        "gyr_bias_rad_s, acc_bias_m_s2, gyr_scale_misalignment, "
+                        "acc_scale_misalignment, mag_hard_iron_ut, mag_soft_iron"));
   EXPECT_THAT(model_error(kModel + "imu_noise:\n  gyroscope_noise_density: 1e-4\n"),
               HasSubstr("imu_noise.gyroscope_random_walk: missing, expected a number"));
   EXPECT_THAT(
@@ -208,6 +209,14 @@ TEST(ModelYamlErrors, OptionalBlocks) {
                         "not_excited"));
   EXPECT_THAT(model_error(kModel + "intrinsics:\n  hand:\n    mag_soft_iron: [[1, 0], [0, 1]]\n"),
               HasSubstr("intrinsics.hand.mag_soft_iron = [[1, 0], [0, 1]]: expected a 3x3 matrix"));
+  EXPECT_THAT(model_error(kModel + "intrinsics:\n  index_medial:\n    gyr_scale_misalignment: "
+                                   "[[1, 0, 0], [0, 1, 0], [0, 0, -1]]\n"),
+              HasSubstr("intrinsics.index_medial.gyr_scale_misalignment = [[1, 0, 0], [0, 1, 0], "
+                        "[0, 0, -1]]: expected an invertible matrix with a positive determinant"));
+  EXPECT_THAT(model_error(kModel + "intrinsics:\n  hand:\n    acc_scale_misalignment: "
+                                   "[[1, 0, 0], [0, 1, 0]]\n"),
+              HasSubstr("intrinsics.hand.acc_scale_misalignment = [[1, 0, 0], [0, 1, 0]]: "
+                        "expected a 3x3 matrix"));
   // Intrinsics' standard deviations: strict keys, only for intrinsics the model carries.
   const std::string with_hard_iron =
       kModel + "intrinsics:\n  hand: {mag_hard_iron_ut: [1, 2, 3]}\n";

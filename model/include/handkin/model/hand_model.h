@@ -42,10 +42,17 @@ struct FingerModel {
 };
 
 /// Per-IMU sensor intrinsics (optional block of SPEC §4). The corrected readings are
-///   gyr = gyr_raw - gyr_bias,   mag = mag_soft_iron * (mag_raw - mag_hard_iron).
+///   gyr = gyr_scale_misalignment * (gyr_raw - gyr_bias),
+///   acc = acc_scale_misalignment * (acc_raw - acc_bias),
+///   mag = mag_soft_iron * (mag_raw - mag_hard_iron),
+/// each factor the identity (or zero) when absent. The scale/misalignment matrices are the
+/// inverse of the chip's response matrix C in raw = C * true + bias (a per-glove bench
+/// calibration, e.g. a turntable or a multi-position test; `handkin fit` does not fit them).
 struct ImuIntrinsics {
   std::optional<Vec3d> gyr_bias_rad_s;
   std::optional<Vec3d> acc_bias_m_s2;
+  std::optional<Mat3d> gyr_scale_misalignment;  ///< dimensionless, rows
+  std::optional<Mat3d> acc_scale_misalignment;  ///< dimensionless, rows
   std::optional<Vec3d> mag_hard_iron_ut;
   std::optional<Mat3d> mag_soft_iron;  ///< dimensionless, maps raw deviation to corrected µT
 };
