@@ -5,8 +5,11 @@
 //   estimator_accuracy [--seeds N] [--first-seed S] [--protocols a,b,...]
 //                      [--variant normal|magfree|disturb] [--duration-s S] [--config FILE]
 //                      [--detail] [--phases] [--dump DIR] [--ideal-joints] [--no-noise]
-//                      [--trace-bias]
+//                      [--trace-bias] [--uncalibrated-chips]
 //
+// --uncalibrated-chips drops the chips' scale/misalignment matrices from the truth model (a
+// glove whose chips were not calibrated on the bench, like a model `handkin fit` writes); the
+// biases, hard and soft iron stay.
 // --detail prints, per trial, the worst joint angles of the repeatability protocols (estimated and
 // reference range), the per-cycle PIP ranges of rapid and the per-contact distances of pinch.
 // --phases (implies --detail) adds, for the six worst angles of the repeatability protocols, the
@@ -140,7 +143,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> protocols = {"flexion",     "circles",     "pinch",
                                         "flat_repeat", "mold_repeat", "rapid"};
   std::string variant = "normal", config, dump;
-  bool detail = false, phases = false, ideal_joints = false, no_noise = false, trace_bias = false;
+  bool detail = false, phases = false, ideal_joints = false, no_noise = false, trace_bias = false,
+       uncalibrated_chips = false;
   double duration_s = 0.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -167,6 +171,8 @@ int main(int argc, char** argv) {
       detail = phases = true;
     else if (a == "--trace-bias")
       trace_bias = true;
+    else if (a == "--uncalibrated-chips")
+      uncalibrated_chips = true;
     else if (a == "--dump")
       dump = next();
     else {
@@ -188,7 +194,12 @@ int main(int argc, char** argv) {
       o.ideal_joints = ideal_joints;
       o.sensor_errors = !no_noise;
       if (duration_s > 0) o.duration_s = duration_s;
-      const sim::SimRecording rec = sim::simulate(o);
+      sim::SimRecording rec = sim::simulate(o);
+      if (uncalibrated_chips)
+        for (auto& [sensor, in] : rec.truth.intrinsics) {
+          in.gyr_scale_misalignment.reset();
+          in.acc_scale_misalignment.reset();
+        }
       const auto t_start = std::chrono::steady_clock::now();
       HandEstimator est(rec.truth, params, RecordingInfo{rec.meta.gyr_range_dps});
       eval::Trial trial;
@@ -288,9 +299,9 @@ int main(int argc, char** argv) {
     }
   }
   std::printf(
-      "\nsummary (%s, %d seeds from %d): protocol, key metric mean ± SD, mean tip RMS over "
+      "\nsummary (%s%s, %d seeds from %d): protocol, key metric mean ± SD, mean tip RMS over "
       "fingers mean ± SD\n",
-      variant.c_str(), seeds, first_seed);
+      variant.c_str(), uncalibrated_chips ? ", uncalibrated chips" : "", seeds, first_seed);
   for (const auto& protocol : protocols) {
     auto ms = [](const std::vector<double>& x) {
       double m = 0, s = 0;

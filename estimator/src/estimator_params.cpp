@@ -40,6 +40,8 @@ std::vector<Entry> entries(EstimatorParams& p) {
   num("finger", "gyr_noise_rad_s_sqrt_hz", &f.gyr_noise_rad_s_sqrt_hz, R::kPositive);
   num("finger", "gyr_bias_rw_rad_s2_sqrt_hz", &f.gyr_bias_rw_rad_s2_sqrt_hz, R::kNonNegative);
   num("finger", "gyr_motion_noise_rad_sqrt_rad", &f.gyr_motion_noise_rad_sqrt_rad, R::kNonNegative);
+  num("finger", "calibrated_motion_noise_rad_sqrt_rad", &f.calibrated_motion_noise_rad_sqrt_rad,
+      R::kNonNegative);
   num("finger", "magfree_thumb_motion_noise_rad_sqrt_rad",
       &f.magfree_thumb_motion_noise_rad_sqrt_rad, R::kNonNegative);
   num("finger", "acc_noise_m_s2", &f.acc_noise_m_s2, R::kPositive);

@@ -72,9 +72,15 @@ void joint_blocks(const StepRotations& r, const Quatd& q_j, int j, double dt, Ma
 
 }  // namespace
 
-FingerGeometry FingerGeometry::from_model(const FingerModel& finger, bool thumb) {
+FingerGeometry FingerGeometry::from_model(const HandModel& model, Finger f) {
+  const FingerModel& finger = model.finger(f);
   FingerGeometry g;
-  g.thumb = thumb;
+  g.thumb = f == Finger::kThumb;
+  for (int s = 0; s < kFingerSensors; ++s) {
+    const auto it = model.intrinsics.find(s == 0 ? kHandSensor : sensor_id(f, s - 1));
+    g.gyr_calibrated[s] =
+        it != model.intrinsics.end() && it->second.gyr_scale_misalignment.has_value();
+  }
   g.root_centre_mm = finger.root_centre_mm;
   g.p_seg_imu_mm[0] = Vec3d::Zero();  // H's origin is the hand IMU's origin (SPEC §2)
   for (int k = 0; k < 3; ++k) {
@@ -299,11 +305,10 @@ void FingerFilter::time_update_(const FingerInput& in) {
     dt = p_.max_dt_s;
     ++s_.diagnostics.gaps;
   }
-  // Motion noise k: its own value for the thumb without a magnetometer pair (the condition of
-  // the magnetometer-free abduction prior in constraint_updates_).
-  const double k_motion = (g_.thumb && (!p_.use_magnetometer || !s_.mag_seen))
-                              ? p_.magfree_thumb_motion_noise_rad_sqrt_rad
-                              : p_.gyr_motion_noise_rad_sqrt_rad;
+  // Motion noise k per sensor: its own value for the thumb without a magnetometer pair (the
+  // condition of the magnetometer-free abduction prior in constraint_updates_), else by whether
+  // the model calibrates the sensor's gyroscope.
+  const bool thumb_free = g_.thumb && (!p_.use_magnetometer || !s_.mag_seen);
   std::array<Vec3d, kFingerSensors> theta;
   std::array<double, kFingerSensors> noise_var;  // rate noise variance of one step, (rad/s)^2
   for (int s = 0; s < kFingerSensors; ++s) {
@@ -319,6 +324,9 @@ void FingerFilter::time_update_(const FingerInput& in) {
     noise_var[s] = n * n / dt;
     // Scale-factor / misalignment errors: angle variance k^2 |theta| per step, as a rate
     // variance (G carries dt).
+    const double k_motion = thumb_free             ? p_.magfree_thumb_motion_noise_rad_sqrt_rad
+                            : g_.gyr_calibrated[s] ? p_.calibrated_motion_noise_rad_sqrt_rad
+                                                   : p_.gyr_motion_noise_rad_sqrt_rad;
     if (k_motion > 0.0) noise_var[s] += k_motion * k_motion * theta[s].norm() / (dt * dt);
     if (in.has_gyr[s]) s_.clipped_last[s] = in.gyr_clipped[s];
   }

@@ -96,8 +96,7 @@ HandEstimator::HandEstimator(const HandModel& model, const EstimatorParams& para
     std::uint32_t& m = finger_mask_[static_cast<int>(f)];
     m = 1u << kHandSensor;
     for (int k = 0; k < 3; ++k) m |= 1u << sensor_id(f, k);
-    fingers_[static_cast<int>(f)].emplace(
-        FingerGeometry::from_model(model.finger(f), f == Finger::kThumb), params.finger);
+    fingers_[static_cast<int>(f)].emplace(FingerGeometry::from_model(model, f), params.finger);
   }
 
   // Columns (SPEC §3 names, then diagnostics).

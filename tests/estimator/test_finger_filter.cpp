@@ -168,15 +168,21 @@ double rotation_trace(const FingerFilter& f) { return f.state().P.topLeftCorner<
 // gyr_motion_noise: the rotation covariance grows by k^2 |theta| per axis of each joint the
 // turning sensor drives (two joints for a medial segment: 6 k^2 |theta| in the trace), and not
 // at all without rotation. k is magfree_thumb_motion_noise for the thumb without a magnetometer
-// pair, else gyr_motion_noise; the other one is not used (bitwise).
+// pair, else calibrated_motion_noise for a gyroscope the model calibrates, else
+// gyr_motion_noise; the other two are not used (bitwise).
 TEST(FingerFilter, MotionNoiseGrowsWithTheAngleTurned) {
   const double k = 0.02, dt = 0.005;
-  auto growth = [&](double k_gyr, double k_thumb_free, bool thumb, bool with_mag, double w) {
+  struct Ks {
+    double gyr = 0.0, calibrated = 0.0, thumb_free = 0.0;
+  };
+  auto growth = [&](Ks ks, bool thumb, bool with_mag, bool calibrated, double w) {
     FingerFilterParams p;
-    p.gyr_motion_noise_rad_sqrt_rad = k_gyr;
-    p.magfree_thumb_motion_noise_rad_sqrt_rad = k_thumb_free;
+    p.gyr_motion_noise_rad_sqrt_rad = ks.gyr;
+    p.calibrated_motion_noise_rad_sqrt_rad = ks.calibrated;
+    p.magfree_thumb_motion_noise_rad_sqrt_rad = ks.thumb_free;
     FingerGeometry g;
     g.thumb = thumb;
+    g.gyr_calibrated[2] = calibrated;
     FingerFilter f(g, p);
     FingerInput in0 = rest_input(0);
     f.step(in0);
@@ -199,23 +205,56 @@ TEST(FingerFilter, MotionNoiseGrowsWithTheAngleTurned) {
   };
   for (bool thumb : {false, true}) {
     for (bool with_mag : {true, false}) {
-      const bool free_thumb = thumb && !with_mag;
-      const double kg = free_thumb ? 0.0 : k, kt = free_thumb ? k : 0.0;  // the k that is used
-      const std::string what =
-          std::string(thumb ? "thumb" : "finger") + (with_mag ? "" : " magfree");
-      EXPECT_NEAR(growth(kg, kt, thumb, with_mag, 0.0), growth(0.0, 0.0, thumb, with_mag, 0.0),
-                  1e-15)
-          << what;
-      for (double w : {4.0, 10.0, 20.0}) {
-        const double theta = 0.5 * w * dt;  // trapezoid from the rest sample
-        const double none = growth(0.0, 0.0, thumb, with_mag, w);
-        EXPECT_NEAR(growth(kg, kt, thumb, with_mag, w) - none, 6.0 * k * k * theta,
-                    0.02 * 6.0 * k * k * theta)
-            << "w " << w << " " << what;
-        EXPECT_EQ(growth(kt, kg, thumb, with_mag, w), none) << "w " << w << " " << what;
+      for (bool calibrated : {false, true}) {
+        const bool free_thumb = thumb && !with_mag;
+        // k in the slot that is used, and k in each of the two that are not.
+        Ks used, unused1, unused2;
+        if (free_thumb) {
+          used.thumb_free = k;
+          unused1.gyr = unused2.calibrated = k;
+        } else if (calibrated) {
+          used.calibrated = k;
+          unused1.gyr = unused2.thumb_free = k;
+        } else {
+          used.gyr = k;
+          unused1.calibrated = unused2.thumb_free = k;
+        }
+        const std::string what = std::string(thumb ? "thumb" : "finger") +
+                                 (with_mag ? "" : " magfree") + (calibrated ? " calibrated" : "");
+        EXPECT_NEAR(growth(used, thumb, with_mag, calibrated, 0.0),
+                    growth(Ks{}, thumb, with_mag, calibrated, 0.0), 1e-15)
+            << what;
+        for (double w : {4.0, 10.0, 20.0}) {
+          const double theta = 0.5 * w * dt;  // trapezoid from the rest sample
+          const double none = growth(Ks{}, thumb, with_mag, calibrated, w);
+          EXPECT_NEAR(growth(used, thumb, with_mag, calibrated, w) - none, 6.0 * k * k * theta,
+                      0.02 * 6.0 * k * k * theta)
+              << "w " << w << " " << what;
+          EXPECT_EQ(growth(unused1, thumb, with_mag, calibrated, w), none)
+              << "w " << w << " " << what;
+          EXPECT_EQ(growth(unused2, thumb, with_mag, calibrated, w), none)
+              << "w " << w << " " << what;
+        }
       }
     }
   }
+}
+
+// FingerGeometry::from_model marks a sensor's gyroscope calibrated when the model's intrinsics
+// carry its gyr_scale_misalignment (s = 0: the hand IMU), and only then.
+TEST(FingerFilter, GeometryKnowsWhichGyroscopesTheModelCalibrates) {
+  HandModel m;
+  m.fingers[static_cast<int>(Finger::kMiddle)] = FingerModel{};
+  m.intrinsics[kHandSensor].gyr_scale_misalignment = Mat3d::Identity();
+  m.intrinsics[sensor_id(Finger::kMiddle, 1)].gyr_scale_misalignment = Mat3d::Identity();
+  m.intrinsics[sensor_id(Finger::kMiddle, 2)].gyr_bias_rad_s = Vec3d::Zero();  // no matrix
+  m.intrinsics[sensor_id(Finger::kIndex, 0)].gyr_scale_misalignment = Mat3d::Identity();
+  const FingerGeometry g = FingerGeometry::from_model(m, Finger::kMiddle);
+  EXPECT_FALSE(g.thumb);
+  EXPECT_TRUE(g.gyr_calibrated[0]);
+  EXPECT_FALSE(g.gyr_calibrated[1]);
+  EXPECT_TRUE(g.gyr_calibrated[2]);
+  EXPECT_FALSE(g.gyr_calibrated[3]);
 }
 
 // acc_dynamic_weight: during a rotation the lever-arm terms are uncertain, so an accelerometer

@@ -24,9 +24,10 @@
 //               (db_{j+1} + n_{j+1}),      Rc = exp(theta_{j+1}),  R_j = R(q[j]) before the step,
 //   db_s' = db_s + n_bs,
 // with n_s the gyroscope white noise (density gyr_noise) and n_bs the bias random walk (eq. 20);
-// the motion noise adds the variance gyr_motion_noise^2 |theta_s| per axis to n_s dt (scale-factor
-// and misalignment errors grow with the angle turned; magfree_thumb_motion_noise for the
-// thumb without a magnetometer pair).
+// the motion noise adds the variance k^2 |theta_s| per axis to n_s dt (scale-factor and
+// misalignment errors grow with the angle turned): k = gyr_motion_noise, calibrated_motion_noise
+// for a gyroscope the model calibrates, magfree_thumb_motion_noise for the thumb without a
+// magnetometer pair.
 //
 // Measurement updates (eq. 12-15, Joseph form, the error injected and reset after each):
 //  - accelerometer pair of joint j (eq. 23, 25, 26): the specific forces of parent and child
@@ -80,6 +81,12 @@ struct FingerFilterParams {
   /// step (rad), k in rad/sqrt(rad). 0: off (handkin; the paper has no such term;
   /// docs/estimator.md).
   double gyr_motion_noise_rad_sqrt_rad = 0.005;
+  /// The same k for a sensor whose gyroscope the model calibrates (`gyr_scale_misalignment` in
+  /// its intrinsics): what is left is the calibration's error and the IMU turning on its
+  /// segment with the flexion (soft tissue), rad/sqrt(rad); 0: no motion noise then. Handkin;
+  /// chosen among 0 / 0.001 / 0.0025 / 0.005 / 0.0075 on the simulated study with truth.yaml's
+  /// matrices (docs/estimator.md "Bench-calibrated chips").
+  double calibrated_motion_noise_rad_sqrt_rad = 0.0025;
   /// The same k for the THUMB without a magnetometer pair (use_magnetometer false, or no pair
   /// seen yet; the condition of magfree_abd_sigma_deg), rad/sqrt(rad); 0: no motion noise then.
   /// The thumb's CMC is a free ball joint for the filter (no constraint, no prior), so without
@@ -147,8 +154,10 @@ struct FingerFilterParams {
   /// neutral (handkin; docs/estimator.md).
   double mcp_abd_sigma_deg = 10.0;
   /// The same without a magnetometer pair (use_magnetometer false, or none seen yet for this
-  /// finger), deg; <= 0: off.
-  double magfree_abd_sigma_deg = 10.0;
+  /// finger), deg; <= 0: off. 20 (among 0 / 5 / 10 / 15 / 20 / 40 on the magnetometer-free
+  /// study with truth.yaml's scale/misalignment matrices: 10 pulled the index's +-20 deg
+  /// circles, +36 % of the figure with magnetometers on seeds 6-10; docs/estimator.md).
+  double magfree_abd_sigma_deg = 20.0;
   /// Huber threshold of that prior, deg; <= 0: off. Beyond it the prior's variance grows as
   /// sigma^2 |abd| / k (the iteratively reweighted form of a Huber loss), so a finger truly
   /// abducted far from the neutral (the index's +-20 deg circles) is pulled less, while the
@@ -164,11 +173,13 @@ struct FingerFilterParams {
   /// sees (a rotation about gravity), sets a different flexion split between MCP, PIP and DIP at
   /// each orientation of a flexed hand (mold_repeat) and builds up errors in every flexed pose
   /// that the flat hand must undo (flat_repeat). At the neutral the constraints keep their full
-  /// sigma. 0: off, the default: 1 (best of 0.5 / 1 / 2; 0.2 / 0.5 / 1 / 2 with the abduction
-  /// rows too were worse) improves mold_repeat, flat_repeat, flexion and pinch on simulated seeds
-  /// 1-5 but takes the magnetometer-free flat_repeat to +24 % of the (improved) figure with
-  /// magnetometers, over the 20 % target, and costs rapid 5 points (docs/estimator.md).
-  double constraint_sigma_per_flex = 0.0;
+  /// sigma. 0: off. The default 1 (best of 0.5 / 1 / 2; 0.2 / 0.5 / 1 / 2 with the abduction
+  /// rows too were worse): with bench-calibrated chips (truth.yaml's matrices) mold_repeat
+  /// 1.40 -> 0.95 deg and flat_repeat, flexion, circles and pinch better on simulated seeds 1-5,
+  /// rapid -5 points; without the matrices mold_repeat 2.37 -> 2.09 deg, flat_repeat 0.43 ->
+  /// 0.30 deg, but the magnetometer-free pinch and flat_repeat are then +23 % / +24 % of the
+  /// (improved) figures with magnetometers (docs/estimator.md "Bench-calibrated chips").
+  double constraint_sigma_per_flex = 1.0;
   // --- zero-rate update at rest (handkin; the paper estimates the biases from the pairs) ---
   /// Rest of the finger: the hand filter reports rest (FingerInput::hand_at_rest) and every
   /// gyroscope of the finger has read |gyr - b| < rest_gyr_rad_s for rest_min_s. At rest each
@@ -210,8 +221,12 @@ struct FingerGeometry {
   /// Segment lengths for forward kinematics.
   Vec3d root_centre_mm = Vec3d::Zero();
   std::array<Vec3d, 3> next_centre_mm{Vec3d::Zero(), Vec3d::Zero(), Vec3d::Zero()};
+  /// Whether sensor s's gyroscope is calibrated (the model's `gyr_scale_misalignment`): it
+  /// then gets calibrated_motion_noise instead of gyr_motion_noise.
+  std::array<bool, kFingerSensors> gyr_calibrated{};
 
-  static FingerGeometry from_model(const FingerModel& finger, bool thumb);
+  /// The geometry of `finger`; gyr_calibrated from `model`'s intrinsics (s = 0: the hand IMU).
+  static FingerGeometry from_model(const HandModel& model, Finger finger);
 };
 
 /// The sensor readings of one instant, in segment axes (s = 0: H axes).
