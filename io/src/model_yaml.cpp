@@ -69,6 +69,24 @@ FingerModel read_finger(const YamlMap& m, Finger f) {
   return fm;
 }
 
+/// Every matrix of `in` must be invertible with a positive determinant (shared by the model's
+/// intrinsics and the chip calibration).
+void check_matrices(const YamlMap& im, const ImuIntrinsics& in) {
+  const std::pair<const char*, const std::optional<Mat3d>*> matrices[] = {
+      {"gyr_scale_misalignment", &in.gyr_scale_misalignment},
+      {"acc_scale_misalignment", &in.acc_scale_misalignment},
+      {"mag_soft_iron", &in.mag_soft_iron}};
+  for (const auto& [key, mat] : matrices)
+    if (*mat && !((*mat)->determinant() > 0))
+      im.problem(key, "expected an invertible matrix with a positive determinant");
+}
+
+std::string all_sensor_names() {
+  std::string all;
+  for (SensorId i = 0; i < kNumSensors; ++i) all += (i ? ", " : "") + sensor_name(i);
+  return all;
+}
+
 void read_intrinsics(const YamlMap& m, HandModel& model) {
   for (const std::string& name : m.keys()) {
     const std::optional<SensorId> s = parse_sensor_name(name);
@@ -93,13 +111,7 @@ void read_intrinsics(const YamlMap& m, HandModel& model) {
                             " carries no magnetometer (only hand and the *_distal segments "
                             "do), expected no magnetometer intrinsics");
     }
-    const std::pair<const char*, const std::optional<Mat3d>*> matrices[] = {
-        {"gyr_scale_misalignment", &in.gyr_scale_misalignment},
-        {"acc_scale_misalignment", &in.acc_scale_misalignment},
-        {"mag_soft_iron", &in.mag_soft_iron}};
-    for (const auto& [key, mat] : matrices)
-      if (*mat && !((*mat)->determinant() > 0))
-        im.problem(key, "expected an invertible matrix with a positive determinant");
+    check_matrices(im, in);
     model.intrinsics[*s] = in;
   }
 }
@@ -424,6 +436,74 @@ std::string model_to_yaml(const HandModel& model) {
 
 void write_model(const HandModel& model, const std::filesystem::path& file) {
   write_file_atomic(file, model_to_yaml(model));
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+constexpr const char* kChipFormat = "handkin-chips/1";
+
+ChipCalibration parse_chip_calibration_unguarded(const std::string& yaml_text,
+                                                 const std::string& name) {
+  YamlDoc doc = YamlDoc::parse(yaml_text, name);
+  YamlMap root = doc.root();
+  ChipCalibration chips;
+  const std::string format = root.get<std::string>("format");
+  if (root.node("format").IsScalar() && format != kChipFormat)
+    root.problem("format", std::string("expected ") + kChipFormat);
+  const YamlMap m = root.map("intrinsics",
+                             " {SENSOR: {gyr_scale_misalignment, "
+                             "acc_scale_misalignment}, ...}");
+  for (const std::string& sname : m.keys()) {
+    const std::optional<SensorId> s = parse_sensor_name(sname);
+    if (!s) {
+      m.key_problem(sname, "unknown sensor, expected one of: " + all_sensor_names());
+      continue;
+    }
+    const YamlMap im = m.map(sname);
+    ImuIntrinsics in;
+    in.gyr_scale_misalignment = im.get_optional<Mat3d>("gyr_scale_misalignment");
+    in.acc_scale_misalignment = im.get_optional<Mat3d>("acc_scale_misalignment");
+    check_matrices(im, in);
+    chips[*s] = in;
+  }
+  doc.finish();
+  return chips;
+}
+
+}  // namespace
+
+ChipCalibration parse_chip_calibration(const std::string& yaml_text, const std::string& name) {
+  return guard_yaml(name, [&] { return parse_chip_calibration_unguarded(yaml_text, name); });
+}
+
+ChipCalibration read_chip_calibration(const std::filesystem::path& file) {
+  return parse_chip_calibration(read_text_file(file), file.string());
+}
+
+std::string chip_calibration_to_yaml(const ChipCalibration& chips) {
+  std::ostringstream os;
+  os << "format: " << kChipFormat << "\n";
+  if (chips.empty()) return os.str() + "intrinsics: {}\n";
+  os << "intrinsics:\n";
+  for (const auto& [s, in] : chips) {
+    os << "  " << sensor_name(s) << ":";
+    if (!in.gyr_scale_misalignment && !in.acc_scale_misalignment) {
+      os << " {}\n";
+      continue;
+    }
+    os << "\n";
+    if (in.gyr_scale_misalignment)
+      os << "    gyr_scale_misalignment: " << mat_yaml(*in.gyr_scale_misalignment) << "\n";
+    if (in.acc_scale_misalignment)
+      os << "    acc_scale_misalignment: " << mat_yaml(*in.acc_scale_misalignment) << "\n";
+  }
+  return os.str();
+}
+
+void write_chip_calibration(const ChipCalibration& chips, const std::filesystem::path& file) {
+  write_file_atomic(file, chip_calibration_to_yaml(chips));
 }
 
 }  // namespace handkin::io
