@@ -28,6 +28,7 @@ Action add_fit_command(CLI::App& root) {
     bool no_uncertainty = false;
     double hand_length_mm = 190.0;
     double hand_breadth_mm = 85.0;
+    std::string chip_calibration;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--out", o->out,
@@ -47,6 +48,13 @@ Action add_fit_command(CLI::App& root) {
   cmd->add_option("--hand-breadth-mm", o->hand_breadth_mm,
                   "Prior hand breadth across the MCP heads, mm (default 85)")
       ->check(CLI::Range(50.0, 150.0));
+  cmd->add_option("--chip-calibration", o->chip_calibration,
+                  "Bench calibration of the glove's chips (format handkin-chips/1, "
+                  "docs/formats.md): per sensor the gyroscope's and accelerometer's "
+                  "scale/misalignment matrix T (corrected = T (raw - bias)). Applied to every raw "
+                  "gyroscope and accelerometer sample before the fit; the biases are written in "
+                  "the raw frame and the matrices into the model's intrinsics (so `handkin run` "
+                  "applies them)");
   cmd->add_flag("--no-refine", o->no_refine,
                 "Functional method: stop after the identification steps (no joint refinement, "
                 "no uncertainty)");
@@ -60,6 +68,7 @@ Action add_fit_command(CLI::App& root) {
     fo.prior_dims.hand_breadth_mm = o->hand_breadth_mm;
     fo.refine = !o->no_refine;
     fo.uncertainty = !o->no_uncertainty && !o->no_refine;
+    if (!o->chip_calibration.empty()) fo.chips = io::read_chip_calibration(o->chip_calibration);
     std::vector<std::filesystem::path> dirs(o->dirs.begin(), o->dirs.end());
     const HandModel model = calib::fit(dirs, fo);
     const std::vector<std::string> problems = validate(model);

@@ -8,6 +8,9 @@
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
 // --systematic-only bias|acc|gyr|tissue: that systematic term (with the bias term, which the
 // accelerometer offset's prior sets) and no other.
+// --chips-from-truth: the study (not the fit) takes each subject's gyroscope and accelerometer
+// scale/misalignment matrices from its truth.yaml and passes them as the bench calibration of
+// the chips (FitOptions::chips, as `handkin fit --chip-calibration FILE` does).
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -284,6 +287,7 @@ int main(int argc, char** argv) {
   int max_samples = calib::FitOptions{}.max_samples_per_joint;
   double tissue_drift_sigma = calib::FitOptions{}.tissue_drift_sigma;
   bool systematic = calib::FitOptions{}.systematic_in_covariance;
+  bool chips_from_truth = false;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
@@ -300,6 +304,8 @@ int main(int argc, char** argv) {
       acc_bias_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--tissue-drift-sigma") == 0 && i + 1 < argc) {
       tissue_drift_sigma = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--chips-from-truth") == 0) {
+      chips_from_truth = true;
     } else if (std::strcmp(argv[i], "--no-systematic") == 0) {
       systematic = false;
     } else if (std::strcmp(argv[i], "--systematic-only") == 0 && i + 1 < argc) {
@@ -344,6 +350,12 @@ int main(int argc, char** argv) {
       fo.max_samples_per_joint = max_samples;
       fo.tissue_drift_sigma = tissue_drift_sigma;
       fo.systematic_in_covariance = systematic;
+      if (chips_from_truth)
+        for (const auto& [id, in] : rec.truth.intrinsics) {
+          if (!in.gyr_scale_misalignment && !in.acc_scale_misalignment) continue;
+          fo.chips[id].gyr_scale_misalignment = in.gyr_scale_misalignment;
+          fo.chips[id].acc_scale_misalignment = in.acc_scale_misalignment;
+        }
       if (!only.empty()) {
         // The bias term is the one acc_bias_sigma_m_s2 gives where no offset is fitted; it
         // cannot be switched off alone without changing the fit, so "bias" is the others at 0
@@ -363,9 +375,10 @@ int main(int argc, char** argv) {
       compare(fit, rec.truth, e);
     }
   }
-  std::printf("\n%d subjects (seeds %d-%d), protocol calibration, %s%s\n", n, first, last,
+  std::printf("\n%d subjects (seeds %d-%d), protocol calibration, %s%s%s\n", n, first, last,
               noise ? "sensor errors on (SPEC §9)" : "ideal sensors",
-              ideal_joints ? ", ideal joints" : "");
+              ideal_joints ? ", ideal joints" : "",
+              chips_from_truth ? ", chips' scale/misalignment from truth.yaml" : "");
   if (functional_too) print("functional", functional);
   if (paper_too) print("paper (eq. 34 + anthropometry)", paper);
   return 0;

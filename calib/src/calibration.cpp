@@ -8,7 +8,50 @@ namespace handkin::calib {
 
 std::string method_name(Method m) { return m == Method::kPaper ? "paper" : "functional"; }
 
-HandModel fit(const std::vector<CalibRecording>& all, const FitOptions& options) {
+namespace {
+
+/// sd per axis of T⁻¹ b for b with independent per-axis sd: √diag(T⁻¹ diag(sd²) T⁻ᵀ).
+Vec3d transformed_sd(const Mat3d& Tinv, const Vec3d& sd) {
+  const Mat3d cov = Tinv * sd.cwiseAbs2().asDiagonal() * Tinv.transpose();
+  return cov.diagonal().cwiseSqrt();
+}
+
+/// Writes the chips' matrices into the model and turns the biases estimated on T·raw into the
+/// model's raw frame (corrected = T (raw - bias)): b = T⁻¹ b_c.
+void write_chips(const std::map<SensorId, ImuIntrinsics>& chips, HandModel& m) {
+  for (const auto& [s, chip] : chips) {
+    if (!chip.gyr_scale_misalignment && !chip.acc_scale_misalignment) continue;
+    ImuIntrinsics& in = m.intrinsics[s];
+    IntrinsicsUncertainty* iu = nullptr;
+    if (m.uncertainty) {
+      const auto it = m.uncertainty->intrinsics.find(s);
+      if (it != m.uncertainty->intrinsics.end()) iu = &it->second;
+    }
+    if (chip.gyr_scale_misalignment) {
+      const Mat3d Tinv = chip.gyr_scale_misalignment->inverse();
+      in.gyr_scale_misalignment = chip.gyr_scale_misalignment;
+      if (in.gyr_bias_rad_s) in.gyr_bias_rad_s = Vec3d(Tinv * *in.gyr_bias_rad_s);
+      if (iu && iu->gyr_bias_rad_s) iu->gyr_bias_rad_s = transformed_sd(Tinv, *iu->gyr_bias_rad_s);
+    }
+    if (chip.acc_scale_misalignment) {
+      const Mat3d Tinv = chip.acc_scale_misalignment->inverse();
+      in.acc_scale_misalignment = chip.acc_scale_misalignment;
+      if (in.acc_bias_m_s2) in.acc_bias_m_s2 = Vec3d(Tinv * *in.acc_bias_m_s2);
+      if (iu && iu->acc_bias_m_s2) iu->acc_bias_m_s2 = transformed_sd(Tinv, *iu->acc_bias_m_s2);
+    }
+  }
+}
+
+}  // namespace
+
+HandModel fit(const std::vector<CalibRecording>& given, const FitOptions& options) {
+  // A bench calibration of the chips applies to the raw samples before anything else.
+  std::vector<CalibRecording> corrected;
+  if (!options.chips.empty()) {
+    corrected = given;
+    for (CalibRecording& r : corrected) apply_chip_calibration(r, options.chips, options.data);
+  }
+  const std::vector<CalibRecording>& all = options.chips.empty() ? given : corrected;
   if (all.empty())
     throw io::InputError("", 0, "", "no recording given: expected at least one REC_DIR");
   for (const CalibRecording& r : all)
@@ -29,6 +72,7 @@ HandModel fit(const std::vector<CalibRecording>& all, const FitOptions& options)
   HandModel m = options.method == Method::kPaper ? fit_paper(motion, options)
                                                  : fit_functional(motion, options);
   add_intrinsics(all, options, m);
+  write_chips(options.chips, m);
   return m;
 }
 

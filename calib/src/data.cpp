@@ -52,6 +52,10 @@ double median_step(const std::vector<double>& t) {
   return d[d.size() / 2];
 }
 
+/// The grid, the phases and the rest-phase gyroscope bias from rec.raw (rec.name and rec.meta
+/// set; rec.sensors, phases and gyr_bias_rad_s empty).
+void build_grid(CalibRecording& rec, const DataOptions& options);
+
 }  // namespace
 
 std::vector<PhaseSpan> CalibRecording::spans(const std::string& label) const {
@@ -118,6 +122,39 @@ CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<I
       r.mag.v.push_back(smp.mag_ut);
     }
   }
+  build_grid(rec, options);
+  return rec;
+}
+
+void apply_chip_calibration(CalibRecording& rec, const std::map<SensorId, ImuIntrinsics>& chips,
+                            const DataOptions& options) {
+  if (rec.chip_calibrated) return;
+  bool any_raw = false;
+  for (const RawSensor& r : rec.raw) any_raw = any_raw || !r.gyr.v.empty() || !r.acc.v.empty();
+  if (!any_raw)
+    io::throw_input_error(rec.name, 0,
+                          "the recording carries no raw samples: a chip calibration applies to "
+                          "recordings read by load_recording or built by make_recording");
+  for (const auto& [s, in] : chips) {
+    RawSensor& r = rec.raw[s];
+    if (in.gyr_scale_misalignment)
+      for (Vec3d& v : r.gyr.v) v = *in.gyr_scale_misalignment * v;
+    if (in.acc_scale_misalignment)
+      for (Vec3d& v : r.acc.v) v = *in.acc_scale_misalignment * v;
+  }
+  rec.sensors = {};
+  rec.phases.clear();
+  rec.phases_from_file = false;
+  rec.gyr_bias_rad_s = {};
+  build_grid(rec, options);
+  rec.chip_calibrated = true;
+}
+
+namespace {
+
+void build_grid(CalibRecording& rec, const DataOptions& options) {
+  const std::string& name = rec.name;
+  const io::RecordingMeta& meta = rec.meta;
   if (rec.raw[kHandSensor].gyr.t_s.size() < 2 || rec.raw[kHandSensor].acc.t_s.size() < 2)
     io::throw_input_error(
         name, 0,
@@ -210,7 +247,8 @@ CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<I
     rec.gyr_bias_rad_s[s] = bias;
     for (Vec3d& w : rec.sensors[s].gyr_rad_s) w -= bias;
   }
-  return rec;
 }
+
+}  // namespace
 
 }  // namespace handkin::calib

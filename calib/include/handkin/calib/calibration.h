@@ -18,6 +18,7 @@
 
 #include <array>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,17 @@ std::string method_name(Method m);
 struct FitOptions {
   Method method = Method::kFunctional;
   DataOptions data;
+  /// Bench calibration of the glove's chips (io::read_chip_calibration, `handkin fit
+  /// --chip-calibration`): per sensor the gyroscope's and the accelerometer's scale/misalignment
+  /// T of corrected = T (raw - bias) (dimensionless; only those two members are used). Empty
+  /// (default): the fit is exactly as without. Else every raw gyroscope and accelerometer sample
+  /// v of every recording becomes T v before anything else (apply_chip_calibration in data.h:
+  /// rest biases, the grid, every fit step, the intrinsics step), the biases estimated on T·raw
+  /// (b_c: gyr_bias_rad_s, and acc_bias_m_s2 where acc_bias_full_model writes it) are written in
+  /// the raw frame as T⁻¹ b_c, their sd per axis as √diag(T⁻¹ diag(sd²) T⁻ᵀ) (the axes' sd
+  /// taken as uncorrelated), and the matrices are written to the model's intrinsics so that
+  /// `handkin run` applies them. Magnetometer intrinsics are unaffected.
+  std::map<SensorId, ImuIntrinsics> chips;
   /// Prior hand measures (mm) and their population spread (anthropometry.h). The functional
   /// method estimates both; the paper method uses them as given.
   HandDimensions prior_dims;

@@ -14,12 +14,14 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "handkin/io/imu_sample.h"
 #include "handkin/io/recording.h"
+#include "handkin/model/hand_model.h"
 #include "handkin/model/names.h"
 #include "handkin/model/rotation.h"
 
@@ -65,6 +67,8 @@ struct CalibRecording {
   bool phases_from_file = false;
   /// Gyroscope bias per sensor removed from gyr_rad_s (estimated from the rest phases).
   std::array<std::optional<Vec3d>, kNumSensors> gyr_bias_rad_s{};
+  /// True once apply_chip_calibration() has turned the raw samples into T·raw.
+  bool chip_calibrated = false;
 
   bool has_sensor(SensorId s) const { return sensors[s].present(); }
   /// All spans with this label.
@@ -85,6 +89,16 @@ struct DataOptions {
 /// fewer than 1 s of data).
 CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<ImuSample>& samples,
                               const std::string& name, const DataOptions& options = {});
+
+/// Applies a bench calibration of the chips (io::ChipCalibration: per sensor the gyroscope's and
+/// the accelerometer's scale/misalignment T, corrected = T (raw - bias)) to a recording made by
+/// make_recording: every raw gyroscope and accelerometer sample v becomes T v (in rec.raw, so
+/// that the intrinsics step sees it too), then the grid, the phases and the rest-phase gyroscope
+/// bias are built again from them. The bias estimated from T·raw is T times the raw-frame bias;
+/// the fit writes it back as T⁻¹ b (calibration.h, FitOptions::chips). Magnetometers unchanged.
+/// Does nothing when rec.chip_calibrated (already applied).
+void apply_chip_calibration(CalibRecording& rec, const std::map<SensorId, ImuIntrinsics>& chips,
+                            const DataOptions& options = {});
 
 /// Reads a recording folder (recording.yaml and imu.csv[.gz] only; never truth or reference).
 CalibRecording load_recording(const std::filesystem::path& dir, const DataOptions& options = {});
