@@ -22,6 +22,8 @@ intrinsics:
     mag_soft_iron: [[1.02, 0.01, 0], [0.01, 0.98, 0], [0, 0, 1]]
   index_proximal:
     acc_bias_m_s2: [0.02, 0.01, 0]
+    gyr_scale_misalignment: [[0.99, 0.004, -0.007], [0.001, 1.012, 0.003], [-0.005, 0.006, 1.003]]
+    acc_scale_misalignment: [[1.004, -0.003, 0.002], [0, 0.998, -0.0045], [0.007, 0.001, 1.006]]
   index_distal: {}
 imu_noise:
   gyroscope_noise_density: 1.7e-4
