@@ -38,7 +38,8 @@ endfunction()
 # handkin_add_test(NAME SOURCES ... DEPS ...)
 #   One gtest executable, registered with gtest_discover_tests so that no test is built and
 #   forgotten. Tests run with the source tree's root as HANDKIN_SOURCE_DIR and ../shared as
-#   HANDKIN_SHARED_DIR (tests that need shared data skip when it is absent).
+#   HANDKIN_SHARED_DIR (tests that need shared data skip when it is absent). Each test carries
+#   its folder's name as a ctest label (`ctest -L calib` runs the calibration's tests).
 function(handkin_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -48,7 +49,8 @@ function(handkin_add_test name)
     HANDKIN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     HANDKIN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   handkin_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  get_filename_component(area ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${area})
 endfunction()
 
 # handkin_add_header_library(NAME [DEPS ...]): a folder whose library has no compiled sources
