@@ -109,6 +109,19 @@ TEST(Mutations, Model) {
   expect_only_input_errors(valid, 3000, 3, [](const std::string& t) { parse_model(t, "m.yaml"); });
 }
 
+TEST(Mutations, ChipCalibration) {
+  ChipCalibration chips;
+  Mat3d t;
+  t << 0.99, 0.004, -0.007, 0.001, 1.012, 0.003, -0.005, 0.006, 1.003;
+  chips[0].gyr_scale_misalignment = t;
+  chips[0].acc_scale_misalignment = t.transpose();
+  chips[3].gyr_scale_misalignment = Mat3d::Identity();
+  const std::string valid = chip_calibration_to_yaml(chips);
+  ASSERT_NO_THROW(parse_chip_calibration(valid, "chips.yaml"));
+  expect_only_input_errors(valid, 2000, 5,
+                           [](const std::string& t) { parse_chip_calibration(t, "chips.yaml"); });
+}
+
 TEST(Mutations, RecordingMeta) {
   RecordingMeta meta;
   meta.protocol = "calibration";
