@@ -3,6 +3,8 @@
 // Usage: calib_study [N_SUBJECTS=5] [--seeds A-B] [--no-noise] [--ideal-joints] [--detail]
 //                    [--functional-only | --paper-only] [--acc-bias-sigma S]
 // --acc-bias-sigma S: FitOptions::acc_bias_sigma_m_s2 (0: accelerometer biases not fitted).
+// --acc-bias-full: FitOptions::acc_bias_full_model = true (the offset is the accelerometer's bias
+// everywhere, the hand's and the root joints' lever arms included).
 // --max-samples N: FitOptions::max_samples_per_joint.
 // --tissue-drift-sigma S: FitOptions::tissue_drift_sigma (0: the tissue drift is not fitted).
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
@@ -288,6 +290,7 @@ int main(int argc, char** argv) {
   double tissue_drift_sigma = calib::FitOptions{}.tissue_drift_sigma;
   bool systematic = calib::FitOptions{}.systematic_in_covariance;
   bool chips_from_truth = false;
+  bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
@@ -306,6 +309,8 @@ int main(int argc, char** argv) {
       tissue_drift_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--chips-from-truth") == 0) {
       chips_from_truth = true;
+    } else if (std::strcmp(argv[i], "--acc-bias-full") == 0) {
+      acc_bias_full = true;
     } else if (std::strcmp(argv[i], "--no-systematic") == 0) {
       systematic = false;
     } else if (std::strcmp(argv[i], "--systematic-only") == 0 && i + 1 < argc) {
@@ -347,6 +352,7 @@ int main(int argc, char** argv) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
       fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
+      fo.acc_bias_full_model = acc_bias_full;
       fo.max_samples_per_joint = max_samples;
       fo.tissue_drift_sigma = tissue_drift_sigma;
       fo.systematic_in_covariance = systematic;

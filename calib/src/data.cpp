@@ -56,6 +56,26 @@ double median_step(const std::vector<double>& t) {
 /// set; rec.sensors, phases and gyr_bias_rad_s empty).
 void build_grid(CalibRecording& rec, const DataOptions& options);
 
+/// The scale/misalignment matrices of two chip calibrations are the same, sensor by sensor (the
+/// biases and noise figures a calibration may carry do not touch the samples).
+bool same_chip_matrices(const std::map<SensorId, ImuIntrinsics>& a,
+                        const std::map<SensorId, ImuIntrinsics>& b) {
+  if (a.size() != b.size()) return false;
+  for (const auto& [s, x] : a) {
+    const auto it = b.find(s);
+    if (it == b.end()) return false;
+    const ImuIntrinsics& y = it->second;
+    if (x.gyr_scale_misalignment.has_value() != y.gyr_scale_misalignment.has_value() ||
+        x.acc_scale_misalignment.has_value() != y.acc_scale_misalignment.has_value())
+      return false;
+    if (x.gyr_scale_misalignment && *x.gyr_scale_misalignment != *y.gyr_scale_misalignment)
+      return false;
+    if (x.acc_scale_misalignment && *x.acc_scale_misalignment != *y.acc_scale_misalignment)
+      return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<PhaseSpan> CalibRecording::spans(const std::string& label) const {
@@ -128,7 +148,12 @@ CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<I
 
 void apply_chip_calibration(CalibRecording& rec, const std::map<SensorId, ImuIntrinsics>& chips,
                             const DataOptions& options) {
-  if (rec.chip_calibrated) return;
+  if (rec.chip_calibrated) {
+    if (same_chip_matrices(rec.applied_chips, chips)) return;
+    io::throw_input_error(rec.name, 0,
+                          "the recording's samples were already corrected by a different chip "
+                          "calibration: expected the same matrices, or the raw recording");
+  }
   bool any_raw = false;
   for (const RawSensor& r : rec.raw) any_raw = any_raw || !r.gyr.v.empty() || !r.acc.v.empty();
   if (!any_raw)
@@ -148,6 +173,7 @@ void apply_chip_calibration(CalibRecording& rec, const std::map<SensorId, ImuInt
   rec.gyr_bias_rad_s = {};
   build_grid(rec, options);
   rec.chip_calibrated = true;
+  rec.applied_chips = chips;
 }
 
 namespace {

@@ -11,6 +11,7 @@
 
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/data.h"
+#include "handkin/io/errors.h"
 #include "handkin/io/model_yaml.h"
 #include "handkin/sim/simulator.h"
 
@@ -77,6 +78,11 @@ TEST(ChipCalibration, AppliedToTheRawSamplesGridAndRestBias) {
   // Applying twice is applying once.
   CalibRecording again = rec;
   apply_chip_calibration(again, chips);
+  EXPECT_EQ(again.raw[kHandSensor].gyr.v, rec.raw[kHandSensor].gyr.v);
+  // A second, different calibration is refused, not skipped.
+  std::map<SensorId, ImuIntrinsics> other = chips;
+  other.begin()->second.gyr_scale_misalignment = Mat3d::Identity();
+  EXPECT_THROW(apply_chip_calibration(again, other), io::InputError);
   EXPECT_EQ(again.raw[kHandSensor].gyr.v, rec.raw[kHandSensor].gyr.v);
 }
 

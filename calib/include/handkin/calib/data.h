@@ -67,8 +67,10 @@ struct CalibRecording {
   bool phases_from_file = false;
   /// Gyroscope bias per sensor removed from gyr_rad_s (estimated from the rest phases).
   std::array<std::optional<Vec3d>, kNumSensors> gyr_bias_rad_s{};
-  /// True once apply_chip_calibration() has turned the raw samples into T·raw.
+  /// True once apply_chip_calibration() has turned the raw samples into T·raw; the calibration
+  /// it applied (so that a second, different one is refused rather than skipped).
   bool chip_calibrated = false;
+  std::map<SensorId, ImuIntrinsics> applied_chips;
 
   bool has_sensor(SensorId s) const { return sensors[s].present(); }
   /// All spans with this label.
@@ -96,7 +98,8 @@ CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<I
 /// that the intrinsics step sees it too), then the grid, the phases and the rest-phase gyroscope
 /// bias are built again from them. The bias estimated from T·raw is T times the raw-frame bias;
 /// the fit writes it back as T⁻¹ b (calibration.h, FitOptions::chips). Magnetometers unchanged.
-/// Does nothing when rec.chip_calibrated (already applied).
+/// Does nothing when rec.chip_calibrated with the same matrices (already applied); throws
+/// io::InputError when it was corrected with different ones (T2·T1·raw would be neither).
 void apply_chip_calibration(CalibRecording& rec, const std::map<SensorId, ImuIntrinsics>& chips,
                             const DataOptions& options = {});
 
