@@ -312,6 +312,15 @@ void HandFilter::rest_update_(const ImuSample& s) {
       s_.P.block<3, 6>(6, 0).setZero();
       s_.P.block<6, 3>(0, 6).setZero();
       s_.P.block<3, 3>(6, 6) = p_.zupt_sigma_m_s * p_.zupt_sigma_m_s * Mat3d::Identity();
+      // Likewise the orientation-bias correlation: minutes of motion build it from the
+      // integrated bias error, but during motion the bias state also absorbs what the gyroscope's
+      // scale and misalignment do to the rate, which the rest's bias reading (z = gyr, below) does
+      // not undo. Kept, that correlation turned each rest sample's rate noise into a heading step
+      // of several degrees (a 7.7 deg spike and a heading that wandered by 2 deg in the first
+      // second of rest, docs/hand_filter.md); the rest now corrects the bias alone and the
+      // heading is left to the magnetometer.
+      s_.P.block<3, 3>(0, 3).setZero();
+      s_.P.block<3, 3>(3, 0).setZero();
     }
   } else {
     s_.rest_candidate = false;

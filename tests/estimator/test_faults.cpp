@@ -461,7 +461,9 @@ TEST(Faults, FirstRestAfterMinutesOfMotionKeepsTheHandOrientation) {
   std::printf("hand worst error: 280-296 s %.2f deg, 296-300 s (first rest) %.2f deg\n", before,
               at_rest);
   EXPECT_LT(before, 10.0);
-  EXPECT_LT(at_rest, before + 3.0);
+  // No jump at the rest: the rest's bias update once turned rate noise into heading steps
+  // through the orientation-bias correlation of the motion before (7.7 deg against 5.9).
+  EXPECT_LT(at_rest, before + 0.5);
 }
 
 }  // namespace
