@@ -6,6 +6,8 @@
 // --acc-bias-full: FitOptions::acc_bias_full_model = true (the offset is the accelerometer's bias
 // everywhere, the hand's and the root joints' lever arms included).
 // --neutral-sigma-deg A,B,C: FitOptions::neutral_sigma_deg (thumb CMC, MCP, the other joints).
+// --no-pinch-roots: FitOptions::pinch_root_centres = false (the pinch fits the fingertip lengths
+// alone).
 // --max-samples N: FitOptions::max_samples_per_joint.
 // --tissue-drift-sigma S: FitOptions::tissue_drift_sigma (0: the tissue drift is not fitted).
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
@@ -293,6 +295,7 @@ int main(int argc, char** argv) {
   bool chips_from_truth = false;
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
   std::array<double, 3> neutral_sigma = calib::FitOptions{}.neutral_sigma_deg;
+  bool pinch_roots = calib::FitOptions{}.pinch_root_centres;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
@@ -313,6 +316,8 @@ int main(int argc, char** argv) {
       chips_from_truth = true;
     } else if (std::strcmp(argv[i], "--acc-bias-full") == 0) {
       acc_bias_full = true;
+    } else if (std::strcmp(argv[i], "--no-pinch-roots") == 0) {
+      pinch_roots = false;
     } else if (std::strcmp(argv[i], "--neutral-sigma-deg") == 0 && i + 1 < argc) {
       if (std::sscanf(argv[++i], "%lf,%lf,%lf", &neutral_sigma[0], &neutral_sigma[1],
                       &neutral_sigma[2]) != 3) {
@@ -363,6 +368,7 @@ int main(int argc, char** argv) {
       fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
       fo.acc_bias_full_model = acc_bias_full;
       fo.neutral_sigma_deg = neutral_sigma;
+      fo.pinch_root_centres = pinch_roots;
       fo.max_samples_per_joint = max_samples;
       fo.tissue_drift_sigma = tissue_drift_sigma;
       fo.systematic_in_covariance = systematic;

@@ -5,7 +5,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 #include <unordered_map>
 
@@ -847,10 +846,14 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
                                       segment_length_coefficient(Finger::kIndex, 2) * p.L};
     const std::array<double, 2> prior_sd{segment_length_sd_mm(Finger::kThumb, 2, dims),
                                          segment_length_sd_mm(Finger::kIndex, 2, dims)};
-    pinch = fit_pinch_tips(recs, model, prior, prior_sd);
+    std::optional<Vec3d> cmc_sd;
+    if (o.pinch_root_centres) cmc_sd = root_centre_sd_mm(Finger::kThumb, o.prior_dims);
+    pinch = fit_pinch_tips(recs, model, prior, prior_sd, 3.0, cmc_sd);
     if (pinch && pinch->consistent) {
       p.tip_mm[static_cast<int>(Finger::kThumb)] = pinch->tip_mm[0];
       p.tip_mm[static_cast<int>(Finger::kIndex)] = pinch->tip_mm[1];
+      if (pinch->cmc_fitted)  // root_centre_mm = R_H_imu c_p of the root joint (assemble_model)
+        p.c_p[joint_index(Finger::kThumb, 0)] += hand_R_imu_H(p) * pinch->cmc_shift_mm;
       model = assemble_model(p);
     }
   }
@@ -942,7 +945,23 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           diag.parent_peak_rad_s[i0] < 1.0
               ? "the hand did not rotate: " + root_j + " centre from the prior"
               : "lever arm weakly excited: " + root_j + " centre near the prior";
-      prior_verdict(base + ".root_centre_mm", vr[ax], rsd[ax], why);
+      if (f == Finger::kThumb && pinch && pinch->consistent && pinch->cmc_fitted) {
+        // The pinch fit's posterior (its prior the regression's spread) replaces the sd; the
+        // contacts place the CMC against the index MCP centre, which the pinch fit holds, so
+        // that centre's own sd adds (derived_vector's order: the thumb's 3 + 12 per segment,
+        // then the index's root centre).
+        int at_index = a0 + 3 + 12 * kSegmentsPerFinger;
+        const Vec3d index_sd = triple(derived_sd, at_index);
+        const Vec3d cmc_sd = (pinch->cmc_sd_mm.array().square() + index_sd.array().square()).sqrt();
+        fu.root_centre_mm = cmc_sd;
+        cmc_sd.cwiseQuotient(rsd).maxCoeff(&ax);
+        prior_verdict(base + ".root_centre_mm", cmc_sd[ax], rsd[ax],
+                      "from " + std::to_string(pinch->contacts) +
+                          " pinch contacts, which see the cmc centre against the index mcp "
+                          "centre only: cmc centre near the prior");
+      } else {
+        prior_verdict(base + ".root_centre_mm", vr[ax], rsd[ax], why);
+      }
     }
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const int i = joint_index(f, k);

@@ -10,7 +10,8 @@ namespace handkin::calib {
 std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
                                        const HandModel& model,
                                        const std::array<double, 2>& prior_mm,
-                                       const std::array<double, 2>& prior_sd_mm, double sigma_mm) {
+                                       const std::array<double, 2>& prior_sd_mm, double sigma_mm,
+                                       const std::optional<Vec3d>& cmc_prior_sd_mm) {
   const std::array<Finger, 2> fingers{Finger::kThumb, Finger::kIndex};
   for (Finger f : fingers)
     if (!model.has_finger(f)) return std::nullopt;
@@ -34,6 +35,10 @@ std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
       std::array<Vec3d, 2> u{Vec3d::Zero(), Vec3d::Zero()};
       for (int fi = 0; fi < 2; ++fi) {
         const FingerModel& fm = model.finger(fingers[fi]);
+        // The fingertip's direction in the distal segment (y for a model that handkin fit
+        // writes; a model with a lateral fingertip offset keeps it, the length scales it).
+        const Vec3d& n2 = fm.segments[2].next_centre_mm;
+        const Vec3d tip_dir = n2.norm() > 1e-9 ? Vec3d(n2.normalized()) : Vec3d(Vec3d::UnitY());
         const double sign = fi == 0 ? 1.0 : -1.0;
         Quatd q_H_seg_flat = Quatd::Identity();
         std::array<std::vector<Quatd>, kSegmentsPerFinger> dS;
@@ -51,7 +56,7 @@ std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
             if (k < 2)
               p += q_H_seg * fm.segments[k].next_centre_mm;
             else
-              u[fi] += sign * (q_H_seg * Vec3d::UnitY());
+              u[fi] += sign * (q_H_seg * tip_dir);
           }
           d += sign * p;
         }
@@ -67,48 +72,63 @@ std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
     }
   }
   if (rows.empty()) return std::nullopt;
+  // Unknowns: ℓ_t, ℓ_i, then (with the CMC centre) δ (3).
+  const bool roots = cmc_prior_sd_mm.has_value();
+  const int nu = roots ? 5 : 2;
   const int nc = static_cast<int>(rows.size()) / 3;
-  const int n = static_cast<int>(rows.size()) + 2;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, 2);
-  Eigen::VectorXd b(n);
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    A.row(static_cast<int>(i)) = rows[i];
-    b[static_cast<int>(i)] = rhs[i];
+  const int nrows = static_cast<int>(rows.size());
+  const int n = nrows + nu;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, nu);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < nrows; ++i) {
+    A.block<1, 2>(i, 0) = rows[static_cast<std::size_t>(i)];
+    if (roots) A(i, 2 + i % 3) = 1.0 / sigma_mm;  // + δ
+    b[i] = rhs[static_cast<std::size_t>(i)];
   }
-  // Priors: (ℓ - ℓ_prior) / σ_prior.
+  // Priors: (ℓ - ℓ_prior) / σ_prior; δ / σ_cmc.
   for (int fi = 0; fi < 2; ++fi) {
-    A(n - 2 + fi, fi) = 1.0 / prior_sd_mm[fi];
-    b[n - 2 + fi] = prior_mm[fi] / prior_sd_mm[fi];
+    A(nrows + fi, fi) = 1.0 / prior_sd_mm[fi];
+    b[nrows + fi] = prior_mm[fi] / prior_sd_mm[fi];
   }
+  if (roots)
+    for (int a = 0; a < 3; ++a) A(nrows + 2 + a, 2 + a) = 1.0 / (*cmc_prior_sd_mm)[a];
   // Solve; where the contacts disagree more than sigma_mm says (reduced chi-square of the
   // contact rows above 1), their σ is scaled up by it and the problem solved again.
   PinchFit out;
   out.contacts = nc;
   double scale = 1.0;
-  Eigen::Vector2d x = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d N = Eigen::Matrix2d::Identity();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(nu);
+  Eigen::MatrixXd N = Eigen::MatrixXd::Identity(nu, nu);
   for (int pass = 0; pass < 2; ++pass) {
     Eigen::MatrixXd As = A;
     Eigen::VectorXd bs = b;
-    As.topRows(3 * nc) /= scale;
-    bs.head(3 * nc) /= scale;
+    As.topRows(nrows) /= scale;
+    bs.head(nrows) /= scale;
     N = As.transpose() * As;
     x = N.ldlt().solve(As.transpose() * bs);
     const Eigen::VectorXd e = As * x - bs;
-    // 3 nc contact rows + 2 prior rows, 2 unknowns.
-    out.chi2_per_dof = e.squaredNorm() / static_cast<double>(3 * nc);
+    // 3 nc contact rows + one prior row per unknown.
+    out.chi2_per_dof = e.squaredNorm() / static_cast<double>(nrows);
     out.residual_rms_mm =
-        sigma_mm * scale * e.head(3 * nc).norm() / std::sqrt(static_cast<double>(nc));
+        sigma_mm * scale * e.head(nrows).norm() / std::sqrt(static_cast<double>(nc));
     if (out.chi2_per_dof <= 1.0) break;
     scale *= std::sqrt(out.chi2_per_dof);
   }
-  const Eigen::Matrix2d cov = N.inverse();
+  const Eigen::MatrixXd cov = N.inverse();
   for (int fi = 0; fi < 2; ++fi) {
     out.tip_mm[fi] = x[fi];
     out.sd_mm[fi] = std::sqrt(cov(fi, fi));
     // A length 3 population sd from the regression is a chain error (centres, axes) showing in
     // the tip-to-tip vector, not a finger: the pinch is then not used.
     out.consistent = out.consistent && std::abs(x[fi] - prior_mm[fi]) <= 3.0 * prior_sd_mm[fi];
+  }
+  if (roots) {
+    out.cmc_fitted = true;
+    for (int a = 0; a < 3; ++a) {
+      out.cmc_shift_mm[a] = x[2 + a];
+      out.cmc_sd_mm[a] = std::sqrt(cov(2 + a, 2 + a));
+      out.consistent = out.consistent && std::abs(x[2 + a]) <= 3.0 * (*cmc_prior_sd_mm)[a];
+    }
   }
   return out;
 }

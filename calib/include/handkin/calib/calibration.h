@@ -83,6 +83,10 @@ struct FitOptions {
   /// NeutralPrior: spread of the flat-pose joint neutral about the population's splay, deg:
   /// thumb CMC, the other root joints (MCP), the others (PIP, DIP, thumb MCP and IP).
   std::array<double, 3> neutral_sigma_deg = {10.0, 5.0, 3.0};
+  /// The pinch step (pinch.h) also shifts the thumb CMC centre, with the regression's spread as
+  /// its prior: the contacts see it against the index MCP centre, and the lever arm hardly sees
+  /// it (the hand turns slowly). false: the fingertip lengths alone.
+  bool pinch_root_centres = true;
   /// Prior sd of each joint's pronation per flexion (rad/rad, coupled_axis() in costs.h); 0
   /// fits fixed hinges.
   double coupling_sigma = 0.1;

@@ -3,8 +3,10 @@
 //
 // During a contact the two tips are one point. With the model's orientations and the segment
 // orientations during the contact, the tip of finger f in H is (paper eq. 1)
-//   p_tip,f = root_f + R_H_seg0 n_0 + R_H_seg1 n_1 + ℓ_f R_H_seg2 e_y,
-// n_k = next_centre_mm of the proximal and medial segments, ℓ_f the fingertip length (mm), so
+//   p_tip,f = root_f + R_H_seg0 n_0 + R_H_seg1 n_1 + ℓ_f R_H_seg2 ê_2,
+// n_k = next_centre_mm of the proximal and medial segments, ê_2 the direction of the distal
+// segment's next_centre_mm (its y in a model handkin fit writes), ℓ_f the fingertip length (mm),
+// so
 //   p_tip,thumb - p_tip,index = d + ℓ_t u_t - ℓ_i u_i = 0,
 // linear in (ℓ_t, ℓ_i). The segment orientations come from the gyroscopes alone: every IMU's
 // rotation Δ_s(t) since the nearest flat pose (strapdown, trapezoidal rate, bias removed),
@@ -18,6 +20,14 @@
 // disagree more than sigma_mm says (reduced chi-square above 1) their σ is scaled by it and the
 // problem solved again. A result more than 3 regression sd from the prior is flagged
 // inconsistent (PinchFit::consistent).
+//
+// The thumb CMC centre (cmc_prior_sd_mm given): the CMC centre in H enters d with +1, so a
+// shift δ of it adds δ to every contact's row; it is an unknown with a zero-mean prior of the
+// given sd (per axis, H), next to the two lengths. The contacts see the CMC centre only against
+// the index MCP centre (both in d); the index MCP is held: it is the better known of the two
+// (the thumb CMC is no ball joint, and its regression spread is twice the MCP's), and sharing
+// the difference by the priors' variances made the index MCP worse on the simulated study
+// (docs/calibration.md "Pinch"). A shift beyond 3 prior sd makes the fit inconsistent too.
 #pragma once
 
 #include <array>
@@ -38,16 +48,23 @@ struct PinchFit {
   /// Both lengths within 3 regression sd of the prior: a larger pull is an error of the rest of
   /// the chain (centres, axes) seen through the tip-to-tip vector, and the caller keeps the prior.
   bool consistent = true;
+  /// The thumb CMC centre fitted as well (cmc_prior_sd_mm given): its shift in H (mm; add to
+  /// the thumb's root_centre_mm) and the shift's sd per axis.
+  bool cmc_fitted = false;
+  Vec3d cmc_shift_mm = Vec3d::Zero();
+  Vec3d cmc_sd_mm = Vec3d::Zero();
 };
 
 /// Fits the thumb and index fingertip lengths from the `contact` phases of the recordings, with
 /// the rest of `model` held (it must have the thumb and the index). prior_mm / prior_sd_mm: the
 /// regression's lengths and spread (thumb, index). nullopt when no recording has a contact phase
-/// with a flat phase to start the strapdown from, or a finger is missing.
+/// with a flat phase to start the strapdown from, or a finger is missing. cmc_prior_sd_mm: when
+/// given (sd per axis in H, mm, each > 0), the thumb CMC centre's shift is fitted too (above).
 std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
                                        const HandModel& model,
                                        const std::array<double, 2>& prior_mm,
                                        const std::array<double, 2>& prior_sd_mm,
-                                       double sigma_mm = 3.0);
+                                       double sigma_mm = 3.0,
+                                       const std::optional<Vec3d>& cmc_prior_sd_mm = {});
 
 }  // namespace handkin::calib
