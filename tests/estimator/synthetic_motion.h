@@ -2,12 +2,14 @@
 // a smooth motion of the hand in G and of every joint (ideal joints: MCP flexion and abduction,
 // interphalangeal flexion only, thumb CMC flexion and abduction), with exact gyroscope (200 Hz),
 // accelerometer and magnetometer (100 Hz, on every other gyroscope instant) readings at each IMU.
+// run_all(): every estimate of an estimator fed a list of samples.
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <vector>
 
+#include "handkin/estimator/hand_estimator.h"
 #include "handkin/io/imu_sample.h"
 #include "handkin/model/anthropometry.h"
 #include "handkin/model/hand_model.h"
@@ -159,6 +161,20 @@ inline std::vector<ImuSample> synth_samples(const HandModel& m, const SynthOptio
     }
   }
   return out;
+}
+
+/// Pushes every sample through `est` and collects every estimate, the last ones after finish().
+inline std::vector<HandEstimate> run_all(HandEstimator& est,
+                                         const std::vector<ImuSample>& samples) {
+  std::vector<HandEstimate> rows;
+  HandEstimate e;
+  for (const auto& s : samples) {
+    est.push(s);
+    while (est.pop(&e)) rows.push_back(e);
+  }
+  est.finish();
+  while (est.pop(&e)) rows.push_back(e);
+  return rows;
 }
 
 }  // namespace handkin::test

@@ -14,28 +14,17 @@
 #include "handkin/io/recording.h"
 #include "handkin/io/table_csv.h"
 #include "handkin/sim/simulator.h"
+#include "synthetic_motion.h"
 
 namespace handkin {
 namespace {
-
-std::vector<HandEstimate> run_all(HandEstimator& est, const std::vector<ImuSample>& samples) {
-  std::vector<HandEstimate> rows;
-  HandEstimate e;
-  for (const auto& s : samples) {
-    est.push(s);
-    while (est.pop(&e)) rows.push_back(e);
-  }
-  est.finish();
-  while (est.pop(&e)) rows.push_back(e);
-  return rows;
-}
 
 /// Fingertip RMS error (mm) per finger of the estimator run with `model` on `samples` against
 /// the recording's reference; NaN for a finger whose estimate is ever invalid.
 std::array<double, kNumFingers> tip_rms_mm(const sim::SimRecording& rec, const HandModel& model,
                                            const std::vector<ImuSample>& samples) {
   HandEstimator est(model, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
-  const auto rows = run_all(est, samples);
+  const auto rows = test::run_all(est, samples);
   std::array<double, kNumFingers> rms{};
   rms.fill(std::numeric_limits<double>::quiet_NaN());
   if (rows.size() != rec.reference.t_ns.size()) {
@@ -89,7 +78,7 @@ TEST(HandOrientation, HeadingUsesTheModelsMagnetometerIntrinsics) {
   ASSERT_TRUE(rec.truth.intrinsics.count(kHandSensor));
   ASSERT_TRUE(rec.truth.intrinsics.at(kHandSensor).mag_hard_iron_ut.has_value());
   HandEstimator est(rec.truth, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
-  const auto rows = run_all(est, rec.samples);
+  const auto rows = test::run_all(est, rec.samples);
   ASSERT_EQ(rows.size(), rec.reference.t_ns.size());
   const auto cw = rec.reference.column("hand_qw");
   ASSERT_TRUE(cw.has_value());
@@ -176,7 +165,7 @@ TEST(RunRecording, FileOutputEqualsTheLibraryApi) {
   const io::Table t = io::read_table(out);
 
   HandEstimator est(rec.truth, EstimatorParams{}, RecordingInfo{rec.meta.gyr_range_dps});
-  const auto rows = run_all(est, rec.samples);
+  const auto rows = test::run_all(est, rec.samples);
   ASSERT_EQ(t.columns, est.columns());
   ASSERT_EQ(t.t_ns.size(), rows.size());
   std::vector<double> v(est.columns().size());

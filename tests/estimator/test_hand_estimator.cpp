@@ -13,18 +13,6 @@
 namespace handkin {
 namespace {
 
-std::vector<HandEstimate> run_all(HandEstimator& est, const std::vector<ImuSample>& samples) {
-  std::vector<HandEstimate> rows;
-  HandEstimate e;
-  for (const auto& s : samples) {
-    est.push(s);
-    while (est.pop(&e)) rows.push_back(e);
-  }
-  est.finish();
-  while (est.pop(&e)) rows.push_back(e);
-  return rows;
-}
-
 struct TipError {
   double rms_mm = 0;
   double max_mm = 0;
@@ -72,7 +60,7 @@ TEST(HandEstimator, NoiseFreeSyntheticMotionIsTrackedAlmostExactly) {
   test::SynthTruth truth;
   const auto samples = test::synth_samples(model, o, &truth);
   HandEstimator est(model, exact_params());
-  const auto rows = run_all(est, samples);
+  const auto rows = test::run_all(est, samples);
   ASSERT_EQ(rows.size(), truth.t_ns.size());
   for (Finger f : kAllFingers) {
     const TipError e = tip_error(rows, truth, f);
@@ -89,7 +77,7 @@ TEST(HandEstimator, MagnetometerFreeKeepsTracking) {
   test::SynthTruth truth;
   const auto samples = test::synth_samples(model, o, &truth);
   HandEstimator est(model, exact_params());
-  const auto rows = run_all(est, samples);
+  const auto rows = test::run_all(est, samples);
   for (Finger f : kAllFingers) EXPECT_LT(tip_error(rows, truth, f).rms_mm, 0.5) << finger_name(f);
 }
 
@@ -106,7 +94,7 @@ TEST(HandEstimator, AbductionPriorCostIsBounded) {
     test::SynthTruth truth;
     const auto samples = test::synth_samples(model, o, &truth);
     HandEstimator est(model, EstimatorParams{});
-    const auto rows = run_all(est, samples);
+    const auto rows = test::run_all(est, samples);
     for (Finger f : kAllFingers) {
       const TipError e = tip_error(rows, truth, f);
       EXPECT_LT(e.rms_mm, 2.5) << finger_name(f) << (mags ? "" : " magnetometer-free");
@@ -122,7 +110,7 @@ TEST(HandEstimator, StreamingEqualsBatch) {
   o.duration_s = 1.0;
   const auto samples = test::synth_samples(model, o, nullptr);
   HandEstimator streaming(model, EstimatorParams{});
-  const auto a = run_all(streaming, samples);
+  const auto a = test::run_all(streaming, samples);
   HandEstimator batch(model, EstimatorParams{});
   for (const auto& s : samples) batch.push(s);  // no pop until the end
   batch.finish();
@@ -151,7 +139,7 @@ TEST(HandEstimator, SplitAndResumeEqualsOneRun) {
   o.duration_s = 1.5;
   const auto samples = test::synth_samples(model, o, nullptr);
   HandEstimator one(model, EstimatorParams{});
-  const auto full = run_all(one, samples);
+  const auto full = test::run_all(one, samples);
   // Split in the middle of an instant (odd index), resume in a fresh estimator.
   const std::size_t cut = samples.size() / 2 + 3;
   std::vector<HandEstimate> rows;
@@ -210,7 +198,7 @@ TEST(HandEstimator, RecoversFromGyroscopeClipping) {
   RecordingInfo info;
   info.gyr_range_dps = range * kDegPerRad * 1.0001;
   HandEstimator est(model, exact_params(), info);
-  const auto rows = run_all(est, samples);
+  const auto rows = test::run_all(est, samples);
   int flagged = 0;
   for (const auto& r : rows) flagged += r.fingers[1].gyr_clipped;
   EXPECT_GT(flagged, 10);
@@ -230,7 +218,7 @@ TEST(HandEstimator, HandOnlyRecordingGivesRowsWithoutFingers) {
   for (const auto& s : samples)
     if (s.sensor == kHandSensor) hand_only.push_back(s);
   HandEstimator est(model, EstimatorParams{});
-  const auto rows = run_all(est, hand_only);
+  const auto rows = test::run_all(est, hand_only);
   EXPECT_EQ(rows.size(), 200u);
   for (const auto& r : rows)
     for (const auto& f : r.fingers) EXPECT_FALSE(f.valid);
@@ -268,7 +256,7 @@ TEST_P(CovarianceForm, TracksAndKeepsCovarianceSymmetricPositive) {
   p.finger.joseph_form = GetParam();
   p.finger.constraints_every_instant = GetParam();
   HandEstimator est(model, p);
-  const auto rows = run_all(est, samples);
+  const auto rows = test::run_all(est, samples);
   for (Finger f : kAllFingers) {
     EXPECT_LT(tip_error(rows, truth, f).rms_mm, 0.5) << finger_name(f);
     const FingerMat& P = est.finger_filter(f)->state().P;

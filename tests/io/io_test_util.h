@@ -72,6 +72,14 @@ inline std::string read_text(const std::filesystem::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+/// `text` with the first occurrence of `from` replaced by `to` (a failure if there is none).
+inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
 /// Runs `f`, expects an InputError, returns its message ("" and a failure otherwise).
 template <typename F>
 std::string input_error_of(F&& f) {

@@ -9,6 +9,8 @@
 namespace handkin::io {
 namespace {
 
+using test::replaced;
+
 using ::testing::HasSubstr;
 
 const std::string kChips = R"(format: handkin-chips/1
@@ -20,13 +22,6 @@ intrinsics:
     gyr_scale_misalignment: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
   thumb_distal: {}
 )";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 std::string chips_error(const std::string& text) {
   return test::input_error_of([&] { parse_chip_calibration(text, "chips.yaml"); });

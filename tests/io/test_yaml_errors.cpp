@@ -11,6 +11,8 @@
 namespace handkin::io {
 namespace {
 
+using test::replaced;
+
 using ::testing::HasSubstr;
 using ::testing::Not;
 
@@ -32,13 +34,6 @@ fingers:
       pip: {q_neutral: [1, 0, 0, 0]}
       dip: {q_neutral: [1, 0, 0, 0]}
 )";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 std::string model_error(const std::string& text) {
   return test::input_error_of([&] { parse_model(text, "model.yaml"); });
