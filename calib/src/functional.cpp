@@ -955,10 +955,16 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         const Vec3d cmc_sd = (pinch->cmc_sd_mm.array().square() + index_sd.array().square()).sqrt();
         fu.root_centre_mm = cmc_sd;
         cmc_sd.cwiseQuotient(rsd).maxCoeff(&ax);
-        prior_verdict(base + ".root_centre_mm", cmc_sd[ax], rsd[ax],
-                      "from " + std::to_string(pinch->contacts) +
-                          " pinch contacts, which see the cmc centre against the index mcp "
-                          "centre only: cmc centre near the prior");
+        // The verdict names its source in every case (prior_verdict's texts do not).
+        const std::string from = "from " + std::to_string(pinch->contacts) +
+                                 " pinch contacts, against the index mcp centre";
+        const double ratio = cmc_sd[ax] / rsd[ax];
+        const std::string sds = ": sd " + fmt(cmc_sd[ax]) + " mm, prior " + fmt(rsd[ax]) + " mm";
+        verdict(base + ".root_centre_mm",
+                ratio > o.not_excited_ratio ? Verdict::kNotExcited
+                : ratio > o.weak_ratio      ? Verdict::kWeak
+                                            : Verdict::kIdentified,
+                from + (ratio > o.not_excited_ratio ? ", cmc centre near the prior" : "") + sds);
       } else {
         prior_verdict(base + ".root_centre_mm", vr[ax], rsd[ax], why);
       }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "handkin/calib/calibration.h"
 #include "handkin/calib/data.h"
 #include "handkin/calib/pinch.h"
 #include "handkin/sim/simulator.h"
@@ -95,6 +96,39 @@ TEST(Pinch, CmcShiftBeyondThreePriorSdIsInconsistent) {
   const auto loose = fit_pinch_tips({e.rec}, wrong, true_mm, {1e-3, 1e-3}, 3.0, Vec3d(10, 10, 10));
   ASSERT_TRUE(loose);
   EXPECT_TRUE(loose->consistent);
+}
+
+TEST(Pinch, FitPlacesTheThumbCmcFromTheContactsAndSaysSo) {
+  // A simulated glove (sensor errors, non-ideal joints), all fingers (the middle MCP fixes H).
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = 6;
+  const sim::SimRecording sr = sim::simulate(so);
+  const CalibRecording rec = make_recording(sr.meta, sr.samples, "sim");
+  FitOptions with;
+  FitOptions without;
+  without.pinch_root_centres = false;
+  const HandModel a = fit({rec}, with);
+  const HandModel b = fit({rec}, without);
+  const Vec3d truth = sr.truth.finger(Finger::kThumb).root_centre_mm;
+  const double err_with = (a.finger(Finger::kThumb).root_centre_mm - truth).norm();
+  const double err_without = (b.finger(Finger::kThumb).root_centre_mm - truth).norm();
+  std::printf("thumb cmc centre error: %.2f mm with the pinch, %.2f mm without\n", err_with,
+              err_without);
+  EXPECT_LT(err_with, err_without);
+  // The index MCP is held by the pinch step.
+  EXPECT_EQ(a.finger(Finger::kIndex).root_centre_mm, b.finger(Finger::kIndex).root_centre_mm);
+  ASSERT_TRUE(a.fit && a.uncertainty);
+  bool said = false;
+  for (const ParameterVerdict& v : a.fit->verdicts)
+    if (v.parameter == "fingers.thumb.root_centre_mm")
+      said = v.reason.find("pinch contacts") != std::string::npos;
+  EXPECT_TRUE(said);
+  // Its sd includes the index MCP centre's, against which the contacts place it.
+  const auto& ut = a.uncertainty->fingers[static_cast<int>(Finger::kThumb)];
+  const auto& ui = a.uncertainty->fingers[static_cast<int>(Finger::kIndex)];
+  ASSERT_TRUE(ut && ui && ut->root_centre_mm && ui->root_centre_mm);
+  for (int k = 0; k < 3; ++k) EXPECT_GE((*ut->root_centre_mm)[k], (*ui->root_centre_mm)[k]);
 }
 
 }  // namespace
