@@ -169,13 +169,16 @@ TEST(SimPhysics, MagneticDisturbanceDependsOnDistanceAndTime) {
   EXPECT_GT(std::abs(worst_in[kHandSensor] - worst_in[sensor_id(Finger::kIndex, 2)]), 0.1);
 }
 
-double max_tip_error_mm(const SimRecording& r) {
+/// Worst distance between the reference fingertips and the forward kinematics of model m
+/// (default: truth.yaml) from the reference orientations.
+double max_tip_error_mm(const SimRecording& r, const HandModel* m = nullptr) {
+  if (m == nullptr) m = &r.truth;
   double worst = 0.0;
   for (std::size_t k = 0; k < r.reference.t_ns.size(); ++k)
     for (Finger f : kAllFingers) {
       if (!r.truth.has_finger(f)) continue;
       const auto pose =
-          forward_kinematics(r.truth.finger(f), relative_orientations(test::ref_q_H_seg(r, f, k)));
+          forward_kinematics(m->finger(f), relative_orientations(test::ref_q_H_seg(r, f, k)));
       const std::string n(finger_name(f));
       const Vec3d tip = test::ref_vec(r.reference, n + "_tip_", "_mm", k);
       worst = std::max(worst, (pose.tip_mm() - tip).norm());
@@ -200,10 +203,45 @@ TEST(SimPhysics, FingertipsDeviateFromTruthWithinTheConfiguredNonIdeality) {
     for (const TrueJoint& j : sc.hand().joints[static_cast<int>(f)]) b += j.max_origin_shift_mm();
     bound = std::max(bound, b);
   }
-  const double err = max_tip_error_mm(simulate(o));
+  const SimRecording r = simulate(o);
+  const double err = max_tip_error_mm(r);
   EXPECT_GT(err, 0.1) << "non-ideal joints should move the tips off the ideal model";
   EXPECT_LT(err, bound) << "mm";
-  std::cout << "fingertip vs truth FK: worst " << err << " mm (bound " << bound << " mm)\n";
+  // truth.yaml's centres are the joints' functional ones: closer than the nominal centres the
+  // subject was drawn with (the axes' points o_f, o_a left out).
+  const double nominal = max_tip_error_mm(r, &sc.hand().model);
+  EXPECT_LT(err, 0.25 * nominal) << "mm";
+  std::cout << "fingertip vs truth FK: worst " << err << " mm (nominal centres " << nominal
+            << " mm, bound " << bound << " mm)\n";
+}
+
+TEST(SimPhysics, TruthCentresMoveNoPointOfTheFlatPose) {
+  // The functional centres change where each segment's frame origin is, not where anything on
+  // the hand is in the flat pose: every IMU and fingertip stays where the nominal model puts it.
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const TrueHand h = draw_subject(seed, Side::kLeft, false, true);
+    const HandModel truth = truth_model(h, 0x1f);
+    double cmc = 0.0, other = 0.0, worst = 0.0;
+    for (Finger f : kAllFingers) {
+      const FingerModel &a = truth.finger(f), &b = h.model.finger(f);
+      std::array<Quatd, kSegmentsPerFinger> q;
+      for (int k = 0; k < kSegmentsPerFinger; ++k) q[k] = b.joints[k].q_neutral;
+      const auto pa = forward_kinematics(a, q), pb = forward_kinematics(b, q);
+      worst = std::max(worst, (pa.tip_mm() - pb.tip_mm()).norm());
+      for (int k = 0; k < kSegmentsPerFinger; ++k) {
+        worst = std::max(worst, (imu_position_H_mm(a, pa, k) - imu_position_H_mm(b, pb, k)).norm());
+        const double moved = (pa.p_H_centre_mm[k] - pb.p_H_centre_mm[k]).norm();
+        double& largest = f == Finger::kThumb && k == 0 ? cmc : other;
+        largest = std::max(largest, moved);
+      }
+    }
+    EXPECT_LT(worst, 1e-9) << "mm, seed " << seed;
+    EXPECT_EQ(truth.finger(Finger::kMiddle).root_centre_mm.z(), 0.0)
+        << "the middle MCP defines H's y (SPEC §2)";
+    EXPECT_GT(cmc, 1.0) << "mm, seed " << seed << ": the thumb CMC's centre should move";
+    std::cout << "seed " << seed << ": functional centre moved " << cmc
+              << " mm at the thumb CMC, at most " << other << " mm elsewhere\n";
+  }
 }
 
 TEST(SimPhysics, ReferenceJointAnglesFollowSpecDefinition) {

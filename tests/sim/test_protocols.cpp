@@ -207,12 +207,19 @@ TEST(SimProtocols, SameSeedSameOutputOtherSeedOtherSubject) {
   o.trial = 0;
   // The subject does not depend on the finger selection or on the flags.
   o.fingers = 0x2;
-  o.ideal_joints = true;
   o.sensor_errors = false;
   const SimRecording d = simulate(o);
   EXPECT_EQ(a.truth.finger(Finger::kIndex).segments[1].next_centre_mm,
             d.truth.finger(Finger::kIndex).segments[1].next_centre_mm);
   EXPECT_FALSE(d.truth.has_finger(Finger::kThumb));
+  // Ideal joints draw the same subject; only truth.yaml's functional centres (which ideal joints
+  // put at the nominal ones) differ.
+  const TrueHand h = draw_subject(1, Side::kLeft, false, true);
+  const TrueHand hi = draw_subject(1, Side::kLeft, true, true);
+  EXPECT_EQ(h.model.finger(Finger::kIndex).segments[1].next_centre_mm,
+            hi.model.finger(Finger::kIndex).segments[1].next_centre_mm);
+  EXPECT_EQ(truth_model(hi, 0x1f).finger(Finger::kIndex).segments[1].next_centre_mm,
+            hi.model.finger(Finger::kIndex).segments[1].next_centre_mm);
 }
 
 TEST(SimProtocols, TruthHasMountingRotationsOfAFewToFifteenDegrees) {

@@ -66,7 +66,8 @@ struct TissueMotion {
 
 /// A subject's true hand: the ideal model of truth.yaml plus what it does not describe.
 struct TrueHand {
-  HandModel model;  ///< ideal-model parameters of all five fingers (truth.yaml: truth_model())
+  HandModel
+      model;  ///< the nominal ideal model of all five fingers (truth_model() moves its centres)
   std::array<std::array<TrueJoint, kSegmentsPerFinger>, kNumFingers> joints{};
   std::array<TissueMotion, kNumSensors> tissue{};
   double heading_rad = 0.0;  ///< direction of H's y on the table, about G's z from north
@@ -143,7 +144,9 @@ class Scenario {
 TrueHand draw_subject(std::uint64_t seed, Side side, bool ideal_joints, bool tissue_motion,
                       const SubjectPreset& preset = {});
 
-/// truth.yaml: the ideal model restricted to the simulated fingers (bit i = finger i).
+/// truth.yaml: the ideal model restricted to the simulated fingers (bit i = finger i), with each
+/// joint centre at its functional place (the ball joint nearest the true joint over its range;
+/// docs/simulator.md). The flat pose puts every IMU and fingertip where hand.model does.
 HandModel truth_model(const TrueHand& hand, unsigned fingers);
 
 /// The true state for given channel values (exposed for the pinch solver and tests).
