@@ -16,6 +16,8 @@
 // --chips-from-truth: the study (not the fit) takes each subject's gyroscope and accelerometer
 // scale/misalignment matrices from its truth.yaml and passes them as the bench calibration of
 // the chips (FitOptions::chips, as `handkin fit --chip-calibration FILE` does).
+// --nominal-centres: score the centres, lengths and p_seg_imu against the centres the subject was
+// drawn with instead of truth.yaml's functional ones (docs/simulator.md, "What truth.yaml says").
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -32,6 +34,7 @@
 #include <vector>
 
 #include "handkin/calib/calibration.h"
+#include "handkin/sim/scenario.h"
 #include "handkin/sim/simulator.h"
 #include "study_stats.h"
 
@@ -292,7 +295,7 @@ int main(int argc, char** argv) {
   int max_samples = calib::FitOptions{}.max_samples_per_joint;
   double tissue_drift_sigma = calib::FitOptions{}.tissue_drift_sigma;
   bool systematic = calib::FitOptions{}.systematic_in_covariance;
-  bool chips_from_truth = false;
+  bool chips_from_truth = false, nominal_centres = false;
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
   std::array<double, 3> neutral_sigma = calib::FitOptions{}.neutral_sigma_deg;
   bool pinch_roots = calib::FitOptions{}.pinch_root_centres;
@@ -314,6 +317,8 @@ int main(int argc, char** argv) {
       tissue_drift_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--chips-from-truth") == 0) {
       chips_from_truth = true;
+    } else if (std::strcmp(argv[i], "--nominal-centres") == 0) {
+      nominal_centres = true;
     } else if (std::strcmp(argv[i], "--acc-bias-full") == 0) {
       acc_bias_full = true;
     } else if (std::strcmp(argv[i], "--no-pinch-roots") == 0) {
@@ -362,6 +367,20 @@ int main(int argc, char** argv) {
     const calib::CalibRecording cr =
         calib::make_recording(rec.meta, rec.samples, "subject " + std::to_string(s));
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
+    HandModel reference = rec.truth;
+    if (nominal_centres) {  // the centres the subject was drawn with, not truth.yaml's functional
+      const sim::Scenario sc(so);
+      for (Finger f : kAllFingers) {
+        if (!reference.has_finger(f)) continue;
+        FingerModel& r = *reference.fingers[static_cast<int>(f)];
+        const FingerModel& nominal = sc.hand().model.finger(f);
+        r.root_centre_mm = nominal.root_centre_mm;
+        for (int k = 0; k < kSegmentsPerFinger; ++k) {
+          r.segments[k].next_centre_mm = nominal.segments[k].next_centre_mm;
+          r.segments[k].p_seg_imu_mm = nominal.segments[k].p_seg_imu_mm;
+        }
+      }
+    }
     for (int m = functional_too ? 0 : 1; m < (paper_too ? 2 : 1); ++m) {
       calib::FitOptions fo;
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
@@ -394,13 +413,14 @@ int main(int argc, char** argv) {
       Errors& e = m == 0 ? functional : paper;
       e.time_s.push_back(dt);
       if (g_detail) std::printf(" %s, seed %d:\n", m == 0 ? "functional" : "paper", s);
-      compare(fit, rec.truth, e);
+      compare(fit, reference, e);
     }
   }
-  std::printf("\n%d subjects (seeds %d-%d), protocol calibration, %s%s%s\n", n, first, last,
+  std::printf("\n%d subjects (seeds %d-%d), protocol calibration, %s%s%s%s\n", n, first, last,
               noise ? "sensor errors on (SPEC §9)" : "ideal sensors",
               ideal_joints ? ", ideal joints" : "",
-              chips_from_truth ? ", chips' scale/misalignment from truth.yaml" : "");
+              chips_from_truth ? ", chips' scale/misalignment from truth.yaml" : "",
+              nominal_centres ? ", against the nominal joint centres" : "");
   if (functional_too) print("functional", functional);
   if (paper_too) print("paper (eq. 34 + anthropometry)", paper);
   return 0;
