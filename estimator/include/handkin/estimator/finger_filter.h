@@ -100,7 +100,7 @@ struct FingerFilterParams {
   /// no pair sees (0.01 on every finger: magnetometer-free mold_repeat +22 % / +27 %). Handkin;
   /// chosen among 0.005 / 0.0075 / 0.01 / 0.015 / 0.02 on the magnetometer-free study
   /// (docs/estimator.md "Magnetometer-free pinch: the thumb's motion noise").
-  double magfree_thumb_motion_noise_rad_sqrt_rad = 0.015;
+  double magfree_thumb_motion_noise_rad_sqrt_rad = 0.01;
   // --- accelerometer pairs (eq. 23, 26-28) ---
   double acc_noise_m_s2 = 4e-2;      ///< 1-sigma of one accelerometer sample (Table 1 e_a)
   double acc_gate_m_s2 = 1.0;        ///< eq. 27 epsilon_a: max ||f_p| - |f_c||, m/s^2
