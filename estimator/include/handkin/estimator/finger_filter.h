@@ -99,7 +99,8 @@ struct FingerFilterParams {
   /// constraints and the MCP abduction prior, which a larger covariance lets move the direction
   /// no pair sees (0.01 on every finger: magnetometer-free mold_repeat +22 % / +27 %). Handkin;
   /// chosen among 0.005 / 0.0075 / 0.01 / 0.015 / 0.02 on the magnetometer-free study
-  /// (docs/estimator.md "Magnetometer-free pinch: the thumb's motion noise").
+  /// (docs/estimator.md "Magnetometer-free pinch: the thumb's motion noise"): 0.015 then, 0.01
+  /// with truth.yaml's functional centres (section "truth.yaml's functional centres").
   double magfree_thumb_motion_noise_rad_sqrt_rad = 0.01;
   // --- accelerometer pairs (eq. 23, 26-28) ---
   double acc_noise_m_s2 = 4e-2;      ///< 1-sigma of one accelerometer sample (Table 1 e_a)
@@ -154,10 +155,11 @@ struct FingerFilterParams {
   /// neutral (handkin; docs/estimator.md).
   double mcp_abd_sigma_deg = 10.0;
   /// The same without a magnetometer pair (use_magnetometer false, or none seen yet for this
-  /// finger), deg; <= 0: off. 20 (among 0 / 5 / 10 / 15 / 20 / 40 on the magnetometer-free
+  /// finger), deg; <= 0: off. 17.5 (20 among 0 / 5 / 10 / 15 / 20 / 40 on the magnetometer-free
   /// study with truth.yaml's scale/misalignment matrices: 10 pulled the index's +-20 deg
-  /// circles, +36 % of the figure with magnetometers on seeds 6-10; docs/estimator.md).
-  double magfree_abd_sigma_deg = 20.0;
+  /// circles, +36 % of the figure with magnetometers on seeds 6-10; then 17.5 among 15 / 17.5 /
+  /// 20 / 25 with truth.yaml's functional centres; docs/estimator.md).
+  double magfree_abd_sigma_deg = 17.5;
   /// Huber threshold of that prior, deg; <= 0: off. Beyond it the prior's variance grows as
   /// sigma^2 |abd| / k (the iteratively reweighted form of a Huber loss), so a finger truly
   /// abducted far from the neutral (the index's +-20 deg circles) is pulled less, while the
