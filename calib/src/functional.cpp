@@ -902,17 +902,18 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     else
       verdict(path, Verdict::kIdentified, "sd " + fmt(worst) + " deg");
   };
+  // `source`, when given, opens every text: where the value came from.
   auto prior_verdict = [&](const std::string& path, double post, double prior,
-                           const std::string& why_not) {
+                           const std::string& why_not, const std::string& source = "") {
     const double ratio = prior > 0 ? post / prior : 0.0;
+    const std::string lead = source.empty() ? "" : source + ": ";
+    const std::string sds = "sd " + fmt(post) + " mm, prior " + fmt(prior) + " mm";
     if (ratio > o.not_excited_ratio)
-      verdict(path, Verdict::kNotExcited,
-              why_not + ": sd " + fmt(post) + " mm, prior " + fmt(prior) + " mm");
+      verdict(path, Verdict::kNotExcited, lead + why_not + ": " + sds);
     else if (ratio > o.weak_ratio)
-      verdict(path, Verdict::kWeak,
-              "little beyond the prior: sd " + fmt(post) + " mm, prior " + fmt(prior) + " mm");
+      verdict(path, Verdict::kWeak, lead + "little beyond the prior: " + sds);
     else
-      verdict(path, Verdict::kIdentified, "sd " + fmt(post) + " mm");
+      verdict(path, Verdict::kIdentified, source.empty() ? "sd " + fmt(post) + " mm" : lead + sds);
   };
   int at = 0;
   // The data-noise sd of the triple that starts at a0 (verdicts).
@@ -955,16 +956,9 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         const Vec3d cmc_sd = (pinch->cmc_sd_mm.array().square() + index_sd.array().square()).sqrt();
         fu.root_centre_mm = cmc_sd;
         cmc_sd.cwiseQuotient(rsd).maxCoeff(&ax);
-        // The verdict names its source in every case (prior_verdict's texts do not).
-        const std::string from = "from " + std::to_string(pinch->contacts) +
-                                 " pinch contacts, against the index mcp centre";
-        const double ratio = cmc_sd[ax] / rsd[ax];
-        const std::string sds = ": sd " + fmt(cmc_sd[ax]) + " mm, prior " + fmt(rsd[ax]) + " mm";
-        verdict(base + ".root_centre_mm",
-                ratio > o.not_excited_ratio ? Verdict::kNotExcited
-                : ratio > o.weak_ratio      ? Verdict::kWeak
-                                            : Verdict::kIdentified,
-                from + (ratio > o.not_excited_ratio ? ", cmc centre near the prior" : "") + sds);
+        prior_verdict(base + ".root_centre_mm", cmc_sd[ax], rsd[ax], "cmc centre near the prior",
+                      "from " + std::to_string(pinch->contacts) +
+                          " pinch contacts, against the index mcp centre");
       } else {
         prior_verdict(base + ".root_centre_mm", vr[ax], rsd[ax], why);
       }
