@@ -66,8 +66,8 @@ struct TissueMotion {
 
 /// A subject's true hand: the ideal model of truth.yaml plus what it does not describe.
 struct TrueHand {
-  HandModel
-      model;  ///< the nominal ideal model of all five fingers (truth_model() moves its centres)
+  /// The nominal ideal model of all five fingers (truth_model() moves its joint centres).
+  HandModel model;
   std::array<std::array<TrueJoint, kSegmentsPerFinger>, kNumFingers> joints{};
   std::array<TissueMotion, kNumSensors> tissue{};
   double heading_rad = 0.0;  ///< direction of H's y on the table, about G's z from north
