@@ -87,16 +87,38 @@ std::vector<PhaseSpan> CalibRecording::spans(const std::string& label) const {
 
 std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions& options) {
   std::vector<char> quiet(rec.size, 1);
+  const std::size_t half = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::lround(0.5 * options.rest_window_s / rec.dt_s)));
+  std::vector<Vec3d> cum(rec.size + 1);
   for (SensorId s = 0; s < kNumSensors; ++s) {
     if (!rec.has_sensor(s)) continue;
     const SensorSeries& ser = rec.sensors[s];
+    cum[0].setZero();
+    for (std::size_t n = 0; n < rec.size; ++n) cum[n + 1] = cum[n] + ser.acc_m_s2[n];
     for (std::size_t n = 0; n < rec.size; ++n) {
+      const std::size_t lo = n > half ? n - half : 0, hi = std::min(rec.size, n + half + 1);
+      const Vec3d mean = (cum[hi] - cum[lo]) / static_cast<double>(hi - lo);
       if (ser.gyr_rad_s[n].norm() > options.rest_gyr_rad_s ||
-          std::abs(ser.acc_m_s2[n].norm() - options.gravity_m_s2) > options.rest_acc_dev_m_s2)
+          (ser.acc_m_s2[n] - mean).norm() > options.rest_acc_dev_m_s2 ||
+          std::abs(mean.norm() - options.gravity_m_s2) > options.rest_acc_norm_m_s2)
         quiet[n] = 0;
     }
   }
-  // A short spike must not split a rest, nor a short lull make one: close gaps of 50 ms.
+  // A short spike must not split a rest: lapses of at most max_rest_gap_s between quiet samples
+  // are closed.
+  const std::size_t max_gap =
+      static_cast<std::size_t>(std::lround(options.max_rest_gap_s / rec.dt_s));
+  for (std::size_t n = 0; n < rec.size;) {
+    if (quiet[n]) {
+      ++n;
+      continue;
+    }
+    std::size_t e = n;
+    while (e < rec.size && !quiet[e]) ++e;
+    if (n > 0 && e < rec.size && e - n <= max_gap)
+      std::fill(quiet.begin() + n, quiet.begin() + e, 1);
+    n = e;
+  }
   const std::size_t min_len = static_cast<std::size_t>(options.min_rest_s / rec.dt_s);
   std::vector<PhaseSpan> out;
   std::size_t n = 0;

@@ -79,10 +79,13 @@ struct CalibRecording {
 
 /// Options of the resampling and of the rest detection.
 struct DataOptions {
-  double rest_gyr_rad_s = 0.15;    ///< every gyroscope norm below this ...
-  double rest_acc_dev_m_s2 = 0.5;  ///< ... and every |acc| within this of g, for ...
-  double min_rest_s = 1.0;         ///< ... at least this long: a rest
-  double min_flat_s = 2.0;         ///< the first rest at least this long is the flat pose
+  double rest_gyr_rad_s = 0.15;     ///< every gyroscope norm below this ...
+  double rest_acc_dev_m_s2 = 0.5;   ///< ... every acc within this of its mean over ...
+  double rest_window_s = 0.2;       ///< ... this centred window, that mean's norm ...
+  double rest_acc_norm_m_s2 = 1.5;  ///< ... within this of g (a chip's bias and scale), ...
+  double max_rest_gap_s = 0.05;     ///< ... gaps up to this long closed, for ...
+  double min_rest_s = 1.0;          ///< ... at least this long: a rest
+  double min_flat_s = 2.0;          ///< the first rest at least this long is the flat pose
   double gravity_m_s2 = 9.81;
 };
 
@@ -106,8 +109,12 @@ void apply_chip_calibration(CalibRecording& rec, const std::map<SensorId, ImuInt
 /// Reads a recording folder (recording.yaml and imu.csv[.gz] only; never truth or reference).
 CalibRecording load_recording(const std::filesystem::path& dir, const DataOptions& options = {});
 
-/// Rest detection on a built grid (all present gyroscopes quiet, accelerometers at |g|), as
-/// [begin, end) spans of at least min_rest_s.
+/// Rest detection on a built grid, as [begin, end) spans of at least min_rest_s (trimmed by
+/// 0.2 s where they border motion): every present gyroscope below rest_gyr_rad_s, every
+/// accelerometer steady (within rest_acc_dev_m_s2 of its mean over rest_window_s) at about g
+/// (that mean's norm within rest_acc_norm_m_s2 of gravity_m_s2, so that a chip whose bias or
+/// scale puts |acc| at rest 0.5 m/s² off g still rests); a lapse of at most max_rest_gap_s (a
+/// noise spike) does not split a rest.
 std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions& options);
 
 }  // namespace handkin::calib
