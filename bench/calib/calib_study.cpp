@@ -299,6 +299,7 @@ int main(int argc, char** argv) {
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
   std::array<double, 3> neutral_sigma = calib::FitOptions{}.neutral_sigma_deg;
   bool pinch_roots = calib::FitOptions{}.pinch_root_centres;
+  bool no_phases = false;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
@@ -321,6 +322,8 @@ int main(int argc, char** argv) {
       nominal_centres = true;
     } else if (std::strcmp(argv[i], "--acc-bias-full") == 0) {
       acc_bias_full = true;
+    } else if (std::strcmp(argv[i], "--no-phases") == 0) {
+      no_phases = true;
     } else if (std::strcmp(argv[i], "--no-pinch-roots") == 0) {
       pinch_roots = false;
     } else if (std::strcmp(argv[i], "--neutral-sigma-deg") == 0 && i + 1 < argc) {
@@ -364,8 +367,10 @@ int main(int argc, char** argv) {
     so.sensor_errors = noise;
     so.ideal_joints = ideal_joints;
     const sim::SimRecording rec = sim::simulate(so);
+    io::RecordingMeta meta = rec.meta;
+    if (no_phases) meta.phases.clear();  // as a recording.yaml without `phases`
     const calib::CalibRecording cr =
-        calib::make_recording(rec.meta, rec.samples, "subject " + std::to_string(s));
+        calib::make_recording(meta, rec.samples, "subject " + std::to_string(s));
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
     HandModel reference = rec.truth;
     if (nominal_centres) {  // the centres the subject was drawn with, not truth.yaml's functional

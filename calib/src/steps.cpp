@@ -104,10 +104,17 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
       }
     }
   }
-  // Relative-rate hinge samples: every joint is a hinge in the flex phases.
+  // Relative-rate hinge samples: every joint is a hinge in the flex phases. A recording without
+  // flex phases (none labelled) gives them from all its motion instead: the PIP, DIP and IP are
+  // hinges there too, and an MCP's abduction, about an axis across its flexion axis, hardly
+  // turns the principal axis of the relative rate. Not the thumb CMC, which circumducts.
   for (const CalibRecording& r : recs) {
     if (!r.has_sensor(js.parent) || !r.has_sensor(js.child)) continue;
-    for (const PhaseSpan& p : r.spans("flex")) {
+    std::vector<PhaseSpan> flex = r.spans("flex");
+    if (flex.empty() && !(f == Finger::kThumb && k == 0))
+      for (const PhaseSpan& p : r.phases)
+        if (is_motion_label(p.label)) flex.push_back(p);
+    for (const PhaseSpan& p : flex) {
       const auto from = nearest_flat(r, p.begin, p.end);
       if (!from) continue;
       const std::vector<Quatd> dp = strapdown(r, js.parent, *from, p.begin, p.end);

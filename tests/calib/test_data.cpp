@@ -1,0 +1,106 @@
+// Rest detection and the recordings without labelled phases (calib/data.h, steps.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "handkin/calib/calibration.h"
+#include "handkin/calib/data.h"
+#include "handkin/model/names.h"
+#include "handkin/sim/simulator.h"
+
+namespace handkin::calib {
+namespace {
+
+/// Hand and index-proximal samples at 100 Hz: at rest (acc along x, |acc| = g + offset of the
+/// finger chip) for rest_s, then a turn about z at 1 rad/s for 2 s. spike_at_s >= 0 puts one
+/// gyroscope sample of 0.5 rad/s into the rest at that time.
+std::vector<ImuSample> rest_then_turn(double rest_s, double finger_acc_offset, double spike_at_s) {
+  std::vector<ImuSample> out;
+  const double dt = 0.01;
+  const int n_rest = static_cast<int>(std::lround(rest_s / dt)), n = n_rest + 200;
+  const int spike = spike_at_s >= 0.0 ? static_cast<int>(std::lround(spike_at_s / dt)) : -1;
+  for (int i = 0; i < n; ++i) {
+    for (SensorId s : {kHandSensor, sensor_id(Finger::kIndex, 0)}) {
+      ImuSample m;
+      m.t_ns = static_cast<std::int64_t>(i) * 10'000'000;
+      m.sensor = s;
+      m.has_gyr = m.has_acc = true;
+      const double g = 9.81 + (s == kHandSensor ? 0.0 : finger_acc_offset);
+      if (i < n_rest) {
+        m.acc_m_s2 = Vec3d(g, 0.0, 0.0);
+        if (i == spike) m.gyr_rad_s = Vec3d(0.0, 0.5, 0.0);
+      } else {
+        const double a = (i - n_rest) * dt;  // 1 rad/s about z: gravity turns in the IMU
+        m.gyr_rad_s = Vec3d(0.0, 0.0, 1.0);
+        m.acc_m_s2 = Vec3d(g * std::cos(a), -g * std::sin(a), 0.0);
+      }
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+std::size_t flat_samples(const CalibRecording& r) {
+  std::size_t n = 0;
+  for (const PhaseSpan& p : r.spans("flat")) n += p.end - p.begin;
+  return n;
+}
+
+TEST(RestDetection, AChipWhoseRestIsOffGravityStillRests) {
+  // A chip's bias and scale put |acc| at rest 0.7 m/s² off g: still a rest (the flat pose).
+  io::RecordingMeta meta;
+  meta.protocol = "calibration";
+  const CalibRecording r = make_recording(meta, rest_then_turn(3.0, 0.7, -1.0), "offset");
+  EXPECT_GE(flat_samples(r), 250u);
+  // The turn is no rest, whatever the chip.
+  for (const PhaseSpan& p : r.spans("flat")) EXPECT_LE(p.end, 300u);
+  // Far from g (a hand that accelerates for seconds, or a broken chip) is no rest.
+  const CalibRecording far = make_recording(meta, rest_then_turn(3.0, 2.0, -1.0), "far");
+  EXPECT_EQ(flat_samples(far), 0u);
+}
+
+TEST(RestDetection, OneSpikeDoesNotSplitARest) {
+  // A 3 s rest with one 10 ms gyroscope spike in its middle: one flat pose of nearly 3 s, not
+  // two halves shorter than min_flat_s (2 s).
+  io::RecordingMeta meta;
+  meta.protocol = "calibration";
+  const CalibRecording r = make_recording(meta, rest_then_turn(3.0, 0.0, 1.5), "spike");
+  ASSERT_EQ(r.spans("flat").size(), 1u);
+  EXPECT_GE(flat_samples(r), 250u);
+  // A lapse longer than max_rest_gap_s does split it.
+  DataOptions o;
+  o.max_rest_gap_s = 0.0;
+  const CalibRecording split = make_recording(meta, rest_then_turn(3.0, 0.0, 1.5), "split", o);
+  EXPECT_EQ(flat_samples(split), 0u);
+}
+
+TEST(Unlabelled, CalibrationWithoutPhasesKeepsEveryFrameTheRightWayUp) {
+  // A simulated calibration recording whose recording.yaml has no phases: the flat pose and the
+  // motion are detected, and every joint but the thumb CMC takes its relative-rate axis from the
+  // motion. Seed 4: one accelerometer reads 0.7 m/s² off g in the flat pose (no flat pose was
+  // found before); with the norm-form fallback alone the hand frame came out 179° off. Now it is
+  // 9.5° off (about x: H's y, which the thumb CMC's neutral, flipped here, drags) and every
+  // segment within 6°; the bounds catch a flipped frame (docs/calibration.md, "Recordings
+  // without phases").
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = 4;
+  const sim::SimRecording rec = sim::simulate(so);
+  io::RecordingMeta meta = rec.meta;
+  meta.phases.clear();
+  const CalibRecording cr = make_recording(meta, rec.samples, "unlabelled");
+  const HandModel fit = calib::fit(std::vector<CalibRecording>{cr}, FitOptions{});
+  const double to_deg = 180.0 / M_PI;
+  EXPECT_LT(fit.hand_q_seg_imu.angularDistance(rec.truth.hand_q_seg_imu) * to_deg, 15.0);
+  for (Finger f : kAllFingers)
+    for (int k = 0; k < kSegmentsPerFinger; ++k)
+      EXPECT_LT(fit.finger(f).segments[k].q_seg_imu.angularDistance(
+                    rec.truth.finger(f).segments[k].q_seg_imu) *
+                    to_deg,
+                15.0)
+          << finger_name(f) << " segment " << k;
+}
+
+}  // namespace
+}  // namespace handkin::calib
