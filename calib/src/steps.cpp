@@ -13,6 +13,10 @@ namespace {
 
 bool is_motion_label(const std::string& label) { return label != "flat" && label != "rest"; }
 
+/// How far from its flat pose unlabelled motion gives relative-rate samples (s): SPEC's
+/// calibration protocol takes less than a minute.
+constexpr double kMotionFromFlatS = 60.0;
+
 template <typename S>
 void thin(std::vector<S>& v, int max_count) {
   if (max_count <= 0 || v.size() <= static_cast<std::size_t>(max_count)) return;
@@ -104,19 +108,29 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
       }
     }
   }
-  // Relative-rate hinge samples: every joint is a hinge in the flex phases. A recording without
-  // flex phases (none labelled) gives them from all its motion instead: the PIP, DIP and IP are
-  // hinges there too, and an MCP's abduction, about an axis across its flexion axis, hardly
-  // turns the principal axis of the relative rate. Not the thumb CMC, which circumducts.
+  // Relative-rate hinge samples: every joint is a hinge in the flex phases. Where no recording
+  // of the fit has a flex phase (none labelled), all their motion gives them instead, up to
+  // kMotionFromFlatS from the flat pose the strapdown starts from (its drift grows with time):
+  // the PIP, DIP and IP are hinges there too, and an MCP's abduction, about an axis across its
+  // flexion axis, hardly turns the principal axis of the relative rate. Not the thumb CMC, which
+  // circumducts.
+  bool any_flex = false;
+  for (const CalibRecording& r : recs) any_flex = any_flex || !r.spans("flex").empty();
+  const bool from_motion = !any_flex && !(f == Finger::kThumb && k == 0);
   for (const CalibRecording& r : recs) {
     if (!r.has_sensor(js.parent) || !r.has_sensor(js.child)) continue;
-    std::vector<PhaseSpan> flex = r.spans("flex");
-    if (flex.empty() && !(f == Finger::kThumb && k == 0))
+    std::vector<PhaseSpan> spans = r.spans("flex");
+    if (from_motion)
       for (const PhaseSpan& p : r.phases)
-        if (is_motion_label(p.label)) flex.push_back(p);
-    for (const PhaseSpan& p : flex) {
+        if (is_motion_label(p.label)) spans.push_back(p);
+    const auto max_n = static_cast<std::size_t>(kMotionFromFlatS / r.dt_s);
+    for (PhaseSpan p : spans) {
       const auto from = nearest_flat(r, p.begin, p.end);
       if (!from) continue;
+      if (from_motion && *from < p.begin) p.end = std::min(p.end, *from + max_n);
+      if (from_motion && *from >= p.end && *from > max_n)
+        p.begin = std::max(p.begin, *from - max_n);
+      if (p.end <= p.begin) continue;
       const std::vector<Quatd> dp = strapdown(r, js.parent, *from, p.begin, p.end);
       const std::vector<Quatd> dc = strapdown(r, js.child, *from, p.begin, p.end);
       const SensorSeries& P = r.sensors[js.parent];

@@ -6,7 +6,9 @@
 
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/data.h"
+#include "handkin/calib/steps.h"
 #include "handkin/model/names.h"
+#include "handkin/model/rotation.h"
 #include "handkin/sim/simulator.h"
 
 namespace handkin::calib {
@@ -91,15 +93,37 @@ TEST(Unlabelled, CalibrationWithoutPhasesKeepsEveryFrameTheRightWayUp) {
   meta.phases.clear();
   const CalibRecording cr = make_recording(meta, rec.samples, "unlabelled");
   const HandModel fit = calib::fit(std::vector<CalibRecording>{cr}, FitOptions{});
-  const double to_deg = 180.0 / M_PI;
-  EXPECT_LT(fit.hand_q_seg_imu.angularDistance(rec.truth.hand_q_seg_imu) * to_deg, 15.0);
+  EXPECT_LT(fit.hand_q_seg_imu.angularDistance(rec.truth.hand_q_seg_imu) * kDegPerRad, 15.0);
   for (Finger f : kAllFingers)
     for (int k = 0; k < kSegmentsPerFinger; ++k)
       EXPECT_LT(fit.finger(f).segments[k].q_seg_imu.angularDistance(
                     rec.truth.finger(f).segments[k].q_seg_imu) *
-                    to_deg,
+                    kDegPerRad,
                 15.0)
           << finger_name(f) << " segment " << k;
+}
+
+TEST(Unlabelled, MotionGivesRelativeSamplesOnlyWhereNoRecordingIsLabelled) {
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = 1;
+  const sim::SimRecording rec = sim::simulate(so);
+  io::RecordingMeta bare = rec.meta;
+  bare.phases.clear();
+  const CalibRecording labelled = make_recording(rec.meta, rec.samples, "labelled");
+  const CalibRecording unlabelled = make_recording(bare, rec.samples, "unlabelled");
+  FitOptions o;
+  o.max_samples_per_joint = 0;  // every sample, so that the counts compare
+  const auto count = [&](std::vector<CalibRecording> recs, Finger f, int k) {
+    return collect_joint_samples(recs, f, k, o).relative.size();
+  };
+  // Without labels the motion gives them (the index PIP, the index MCP), not the thumb CMC.
+  EXPECT_GT(count({unlabelled}, Finger::kIndex, 1), count({labelled}, Finger::kIndex, 1));
+  EXPECT_GT(count({unlabelled}, Finger::kIndex, 0), 500u);
+  EXPECT_EQ(count({unlabelled}, Finger::kThumb, 0), 0u);
+  EXPECT_GT(count({labelled}, Finger::kThumb, 0), 500u);
+  // A labelled recording beside an unlabelled one: only its flex phases count.
+  EXPECT_EQ(count({labelled, unlabelled}, Finger::kIndex, 1), count({labelled}, Finger::kIndex, 1));
 }
 
 }  // namespace
