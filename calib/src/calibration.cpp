@@ -1,5 +1,7 @@
 #include "handkin/calib/calibration.h"
 
+#include <algorithm>
+
 #include "handkin/calib/functional.h"
 #include "handkin/calib/intrinsics.h"
 #include "handkin/io/errors.h"
@@ -69,6 +71,14 @@ HandModel fit(const std::vector<CalibRecording>& given, const FitOptions& option
                          all.front().name +
                              ": only 'static' recordings given: expected a calibration recording "
                              "(flat pose and motion) as well");
+  // Without a labelled flex phase anywhere, the motions in which the long fingers flex together
+  // stand in for it (data.h, detect_flexion).
+  const bool any_flex = std::any_of(motion.begin(), motion.end(), [](const CalibRecording& r) {
+    return !r.spans("flex").empty();
+  });
+  if (!any_flex)
+    for (CalibRecording& r : motion)
+      for (const PhaseSpan& p : detect_flexion(r, options.data)) r.phases.push_back(p);
   HandModel m = options.method == Method::kPaper ? fit_paper(motion, options)
                                                  : fit_functional(motion, options);
   add_intrinsics(all, options, m);

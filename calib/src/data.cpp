@@ -52,6 +52,39 @@ double median_step(const std::vector<double>& t) {
   return d[d.size() / 2];
 }
 
+/// Closes every run of zeros of at most max_gap samples between ones (not at the ends).
+void close_gaps(std::vector<char>& mask, std::size_t max_gap) {
+  for (std::size_t n = 0; n < mask.size();) {
+    if (mask[n]) {
+      ++n;
+      continue;
+    }
+    std::size_t e = n;
+    while (e < mask.size() && !mask[e]) ++e;
+    if (n > 0 && e < mask.size() && e - n <= max_gap)
+      std::fill(mask.begin() + static_cast<std::ptrdiff_t>(n),
+                mask.begin() + static_cast<std::ptrdiff_t>(e), 1);
+    n = e;
+  }
+}
+
+/// The runs of ones of at least min_len samples, as [begin, end).
+std::vector<std::pair<std::size_t, std::size_t>> runs(const std::vector<char>& mask,
+                                                      std::size_t min_len) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t n = 0; n < mask.size();) {
+    if (!mask[n]) {
+      ++n;
+      continue;
+    }
+    std::size_t e = n;
+    while (e < mask.size() && mask[e]) ++e;
+    if (e - n >= min_len) out.emplace_back(n, e);
+    n = e;
+  }
+  return out;
+}
+
 /// The grid, the phases and the rest-phase gyroscope bias from rec.raw (rec.name and rec.meta
 /// set; rec.sensors, phases and gyr_bias_rad_s empty).
 void build_grid(CalibRecording& rec, const DataOptions& options);
@@ -106,37 +139,49 @@ std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions&
   }
   // A short spike must not split a rest: lapses of at most max_rest_gap_s between quiet samples
   // are closed.
-  const std::size_t max_gap =
-      static_cast<std::size_t>(std::lround(options.max_rest_gap_s / rec.dt_s));
-  for (std::size_t n = 0; n < rec.size;) {
-    if (quiet[n]) {
-      ++n;
-      continue;
-    }
-    std::size_t e = n;
-    while (e < rec.size && !quiet[e]) ++e;
-    if (n > 0 && e < rec.size && e - n <= max_gap)
-      std::fill(quiet.begin() + n, quiet.begin() + e, 1);
-    n = e;
-  }
-  const std::size_t min_len = static_cast<std::size_t>(options.min_rest_s / rec.dt_s);
+  close_gaps(quiet, static_cast<std::size_t>(std::lround(options.max_rest_gap_s / rec.dt_s)));
   std::vector<PhaseSpan> out;
-  std::size_t n = 0;
-  while (n < rec.size) {
-    if (!quiet[n]) {
-      ++n;
-      continue;
-    }
-    std::size_t e = n;
-    while (e < rec.size && quiet[e]) ++e;
-    if (e - n >= min_len) {
-      // Trim 0.2 s at both ends: the transition in and out of the rest.
-      const std::size_t trim = static_cast<std::size_t>(0.2 / rec.dt_s);
-      PhaseSpan sp{"rest", n + (n > 0 ? trim : 0), e - (e < rec.size ? trim : 0)};
-      if (sp.end > sp.begin) out.push_back(sp);
-    }
-    n = e;
+  // Trim 0.2 s at both ends: the transition in and out of the rest.
+  const std::size_t trim = static_cast<std::size_t>(0.2 / rec.dt_s);
+  for (auto [b, e] : runs(quiet, static_cast<std::size_t>(options.min_rest_s / rec.dt_s))) {
+    PhaseSpan sp{"rest", b + (b > 0 ? trim : 0), e - (e < rec.size ? trim : 0)};
+    if (sp.end > sp.begin) out.push_back(sp);
   }
+  return out;
+}
+
+std::vector<PhaseSpan> detect_flexion(const CalibRecording& rec, const DataOptions& options) {
+  std::vector<PhaseSpan> out;
+  if (!rec.has_sensor(kHandSensor)) return out;
+  // The outermost IMU of every long finger the glove carries.
+  std::vector<SensorId> tips;
+  for (Finger f : kAllFingers) {
+    if (f == Finger::kThumb) continue;
+    for (int k = kSegmentsPerFinger - 1; k >= 0; --k) {
+      if (rec.has_sensor(sensor_id(f, k))) {
+        tips.push_back(sensor_id(f, k));
+        break;
+      }
+    }
+  }
+  if (tips.size() < 2) return out;
+  std::vector<char> motion(rec.size, 0);
+  for (const PhaseSpan& p : rec.phases)
+    if (p.label != "flat" && p.label != "rest")
+      std::fill(motion.begin() + static_cast<std::ptrdiff_t>(std::min(p.begin, rec.size)),
+                motion.begin() + static_cast<std::ptrdiff_t>(std::min(p.end, rec.size)), 1);
+  const std::vector<Vec3d>& hand = rec.sensors[kHandSensor].gyr_rad_s;
+  std::vector<char> flexing(rec.size, 0);
+  for (std::size_t n = 0; n < rec.size; ++n) {
+    if (!motion[n]) continue;
+    double slowest = 1e300;
+    for (SensorId s : tips)
+      slowest = std::min(slowest, rec.sensors[s].gyr_rad_s[n].norm() - hand[n].norm());
+    flexing[n] = slowest > options.flex_rate_rad_s ? 1 : 0;
+  }
+  close_gaps(flexing, static_cast<std::size_t>(std::lround(options.max_flex_gap_s / rec.dt_s)));
+  for (auto [b, e] : runs(flexing, static_cast<std::size_t>(options.min_flex_s / rec.dt_s)))
+    out.push_back({"flex", b, e});
   return out;
 }
 

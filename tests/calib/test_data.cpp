@@ -43,6 +43,41 @@ std::vector<ImuSample> rest_then_turn(double rest_s, double finger_acc_offset, d
   return out;
 }
 
+/// The hand and the distal IMU of every long finger at 100 Hz: 3 s at rest, then motion_s of the
+/// hand turning about z at hand_rad_s, the first n_flexing fingers' distal IMUs turning faster by
+/// 3 |sin(pi t)| rad/s (a flexion and an extension per second, as the calibration's flex phase).
+std::vector<ImuSample> hand_and_fingers(double motion_s, double hand_rad_s, int n_flexing) {
+  std::vector<ImuSample> out;
+  const double dt = 0.01;
+  const int n_rest = 300, n = n_rest + static_cast<int>(std::lround(motion_s / dt));
+  std::vector<SensorId> ids{kHandSensor};
+  for (Finger f : {Finger::kIndex, Finger::kMiddle, Finger::kRing, Finger::kLittle})
+    ids.push_back(sensor_id(f, 2));
+  for (int i = 0; i < n; ++i) {
+    const double t = (i - n_rest) * dt;
+    for (std::size_t j = 0; j < ids.size(); ++j) {
+      ImuSample m;
+      m.t_ns = static_cast<std::int64_t>(i) * 10'000'000;
+      m.sensor = ids[j];
+      m.has_gyr = m.has_acc = true;
+      m.acc_m_s2 = Vec3d(9.81, 0.0, 0.0);
+      if (i >= n_rest) {
+        const bool flexing = j > 0 && static_cast<int>(j) <= n_flexing;
+        const double extra = flexing ? 3.0 * std::abs(std::sin(kPi * t)) : 0.0;
+        m.gyr_rad_s = Vec3d(0.0, 0.0, hand_rad_s + extra);
+      }
+      out.push_back(m);
+    }
+  }
+  return out;
+}
+
+double span_seconds(const std::vector<PhaseSpan>& spans, double dt) {
+  double s = 0.0;
+  for (const PhaseSpan& p : spans) s += static_cast<double>(p.end - p.begin) * dt;
+  return s;
+}
+
 std::size_t flat_samples(const CalibRecording& r) {
   std::size_t n = 0;
   for (const PhaseSpan& p : r.spans("flat")) n += p.end - p.begin;
@@ -77,14 +112,57 @@ TEST(RestDetection, OneSpikeDoesNotSplitARest) {
   EXPECT_EQ(flat_samples(split), 0u);
 }
 
+TEST(FlexDetection, TheFingersFlexingTogetherIsAFlexPhase) {
+  io::RecordingMeta meta;
+  meta.protocol = "calibration";
+  const DataOptions o;
+  const auto detect = [&](double motion_s, double hand_rad_s, int n_flexing) {
+    const CalibRecording r =
+        make_recording(meta, hand_and_fingers(motion_s, hand_rad_s, n_flexing), "synthetic");
+    return std::make_pair(detect_flexion(r, o), r.dt_s);
+  };
+  // Every long finger flexing and extending while the hand turns: one span, nearly all of the
+  // 8 s (the turn-arounds, |sin| < 1/3 for 0.22 s each, closed).
+  const auto [all, dt] = detect(8.0, 0.5, 4);
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all.front().label, "flex");
+  EXPECT_GT(span_seconds(all, dt), 7.0);
+  // The hand turning alone, three fingers of four, or a burst shorter than min_flex_s: none.
+  EXPECT_TRUE(detect(8.0, 1.5, 0).first.empty());
+  EXPECT_TRUE(detect(8.0, 0.5, 3).first.empty());
+  EXPECT_TRUE(detect(3.0, 0.5, 4).first.empty());
+}
+
+TEST(FlexDetection, FindsTheFlexPhaseOfAnUnlabelledCalibration) {
+  // The simulated calibration (SPEC §7): its flex phase is found to within the turn-arounds at
+  // its ends, and nothing of the free phase (spreads, the fast flexions of 0.3 s each, the
+  // thumb's circles and pinches, the hand turning by 50°) is taken for one.
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = 1;
+  const sim::SimRecording rec = sim::simulate(so);
+  io::RecordingMeta bare = rec.meta;
+  bare.phases.clear();
+  const CalibRecording r = make_recording(bare, rec.samples, "unlabelled");
+  const std::vector<PhaseSpan> found = detect_flexion(r, DataOptions{});
+  const CalibRecording labelled = make_recording(rec.meta, rec.samples, "labelled");
+  const std::vector<PhaseSpan> truth = labelled.spans("flex");
+  ASSERT_EQ(truth.size(), 1u);
+  ASSERT_EQ(found.size(), 1u);
+  const std::size_t b = std::max(found[0].begin, truth[0].begin);
+  const std::size_t e = std::min(found[0].end, truth[0].end);
+  const double flex_s = span_seconds(truth, r.dt_s);
+  EXPECT_GT(static_cast<double>(e - b) * r.dt_s, 0.95 * flex_s);
+  EXPECT_LT(span_seconds(found, r.dt_s) - static_cast<double>(e - b) * r.dt_s, 0.2);
+}
+
 TEST(Unlabelled, CalibrationWithoutPhasesKeepsEveryFrameTheRightWayUp) {
-  // A simulated calibration recording whose recording.yaml has no phases: the flat pose and the
-  // motion are detected, and every joint but the thumb CMC takes its relative-rate axis from the
-  // motion. Seed 4: one accelerometer reads 0.7 m/s² off g in the flat pose (no flat pose was
-  // found before); with the norm-form fallback alone the hand frame came out 179° off. Now it is
-  // 9.5° off (about x: H's y, which the thumb CMC's neutral, flipped here, drags) and every
-  // segment within 6°; the bounds catch a flipped frame (docs/calibration.md, "Recordings
-  // without phases").
+  // A simulated calibration recording whose recording.yaml has no phases: the flat pose, the
+  // motion and the flex phase are detected. Seed 4: one accelerometer reads 0.7 m/s² off g in
+  // the flat pose (no flat pose was found before); with the norm-form fallback alone the hand
+  // frame came out 179° off, and with relative-rate samples from all the motion (no flex phase
+  // detected) 9.5° off, dragged by the thumb CMC's neutral, flipped (174°). Now the hand is 2.6°
+  // off and the CMC's neutral 2.6° (docs/calibration.md, "Recordings without phases").
   sim::SimOptions so;
   so.protocol = "calibration";
   so.seed = 4;
@@ -93,7 +171,13 @@ TEST(Unlabelled, CalibrationWithoutPhasesKeepsEveryFrameTheRightWayUp) {
   meta.phases.clear();
   const CalibRecording cr = make_recording(meta, rec.samples, "unlabelled");
   const HandModel fit = calib::fit(std::vector<CalibRecording>{cr}, FitOptions{});
-  EXPECT_LT(fit.hand_q_seg_imu.angularDistance(rec.truth.hand_q_seg_imu) * kDegPerRad, 15.0);
+  EXPECT_LT(fit.hand_q_seg_imu.angularDistance(rec.truth.hand_q_seg_imu) * kDegPerRad, 5.0);
+  EXPECT_LT(
+      fit.finger(Finger::kThumb)
+              .joints[0]
+              .q_neutral.angularDistance(rec.truth.finger(Finger::kThumb).joints[0].q_neutral) *
+          kDegPerRad,
+      10.0);
   for (Finger f : kAllFingers)
     for (int k = 0; k < kSegmentsPerFinger; ++k)
       EXPECT_LT(fit.finger(f).segments[k].q_seg_imu.angularDistance(

@@ -87,6 +87,11 @@ struct DataOptions {
   double min_rest_s = 1.0;          ///< ... at least this long: a rest
   double min_flat_s = 2.0;          ///< the first rest at least this long is the flat pose
   double gravity_m_s2 = 9.81;
+  /// Flexion detection (detect_flexion): every long finger's outermost gyroscope norm exceeds
+  /// the hand's by this, ...
+  double flex_rate_rad_s = 1.0;
+  double max_flex_gap_s = 0.6;  ///< ... lapses up to this long closed (the turn-arounds), ...
+  double min_flex_s = 5.0;      ///< ... for at least this long: a flexion phase
 };
 
 /// Builds the grid, removes the rest-phase gyroscope bias, and labels the phases. Throws
@@ -116,5 +121,15 @@ CalibRecording load_recording(const std::filesystem::path& dir, const DataOption
 /// scale puts |acc| at rest 0.5 m/s² off g still rests); a lapse of at most max_rest_gap_s (a
 /// noise spike) does not split a rest.
 std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions& options);
+
+/// Flexion detection on a built grid whose phases are labelled (rests found): the spans, labelled
+/// "flex", of the motion in which the long fingers flex and extend together, as in the
+/// calibration's flex phase (SPEC §7). An instant flexes when the gyroscope norm of every long
+/// finger's outermost IMU exceeds the hand IMU's by flex_rate_rad_s (the hand turning alone, a
+/// spread, the thumb alone or one finger alone do not); lapses of at most max_flex_gap_s (the
+/// turn-arounds between flexion and extension) are closed, and spans shorter than min_flex_s
+/// dropped. Empty without the hand IMU or with fewer than two long fingers. fit() labels these
+/// spans where no recording of the fit has a `flex` phase of its own.
+std::vector<PhaseSpan> detect_flexion(const CalibRecording& rec, const DataOptions& options);
 
 }  // namespace handkin::calib
