@@ -372,6 +372,16 @@ int main(int argc, char** argv) {
     const calib::CalibRecording cr =
         calib::make_recording(meta, rec.samples, "subject " + std::to_string(s));
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
+    if (no_phases) {
+      // What the fit will label as flexion (detect_flexion) against the simulator's own labels.
+      std::printf("  flex detected:");
+      for (const calib::PhaseSpan& p : calib::detect_flexion(cr, calib::DataOptions{}))
+        std::printf(" %.1f-%.1f", cr.t0_s + p.begin * cr.dt_s, cr.t0_s + p.end * cr.dt_s);
+      std::printf(" s; labelled:");
+      for (const io::Phase& p : rec.meta.phases)
+        std::printf(" %s %.1f-%.1f", p.label.c_str(), p.start_s, p.end_s);
+      std::printf(" s\n");
+    }
     HandModel reference = rec.truth;
     if (nominal_centres) {  // the centres the subject was drawn with, not truth.yaml's functional
       const sim::Scenario sc(so);
