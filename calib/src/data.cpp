@@ -1,7 +1,9 @@
 #include "handkin/calib/data.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "handkin/io/errors.h"
@@ -311,14 +313,36 @@ void build_grid(CalibRecording& rec, const DataOptions& options) {
     }
     for (const PhaseSpan& r : rests) rec.phases.push_back(r);
   } else {
-    bool have_flat = false;
+    // Every present accelerometer's mean direction over a rest.
+    auto directions = [&](const PhaseSpan& r) {
+      std::array<Vec3d, kNumSensors> u{};
+      for (SensorId s = 0; s < kNumSensors; ++s) {
+        if (!rec.has_sensor(s)) continue;
+        Vec3d sum = Vec3d::Zero();
+        for (std::size_t n = r.begin; n < r.end; ++n) sum += rec.sensors[s].acc_m_s2[n];
+        u[s] = sum.normalized();
+      }
+      return u;
+    };
+    std::optional<std::array<Vec3d, kNumSensors>> first_flat;
     std::size_t last = 0;
     for (const PhaseSpan& r : rests) {
       if (r.begin > last) rec.phases.push_back({"motion", last, r.begin});
-      const bool flat = !have_flat && meta.protocol != "static" &&
-                        static_cast<double>(r.end - r.begin) * dt >= options.min_flat_s;
+      const bool long_enough = meta.protocol != "static" &&
+                               static_cast<double>(r.end - r.begin) * dt >= options.min_flat_s;
+      bool flat = long_enough && !first_flat;
+      if (flat) {
+        first_flat = directions(r);
+      } else if (long_enough && options.flat_match_deg > 0.0) {
+        // A later rest in the flat pose again: every IMU sees gravity as in the first one.
+        const std::array<Vec3d, kNumSensors> u = directions(r);
+        flat = true;
+        for (SensorId s = 0; s < kNumSensors; ++s)
+          if (rec.has_sensor(s))
+            flat = flat &&
+                   u[s].dot((*first_flat)[s]) >= std::cos(options.flat_match_deg * kPi / 180.0);
+      }
       rec.phases.push_back({flat ? "flat" : "rest", r.begin, r.end});
-      have_flat = have_flat || flat;
       last = r.end;
     }
     if (last < rec.size) rec.phases.push_back({"motion", last, rec.size});
