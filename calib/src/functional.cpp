@@ -840,6 +840,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
   }
   // Fingertips of the thumb and the index from the pinches (pinch.h), the rest of the model held.
   std::optional<PinchFit> pinch;
+  std::string contacts_what = " pinch contacts";  // in the verdicts
   {
     const HandDimensions dims{p.L, p.B};
     const std::array<double, 2> prior{segment_length_coefficient(Finger::kThumb, 2) * p.L,
@@ -848,7 +849,17 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
                                          segment_length_sd_mm(Finger::kIndex, 2, dims)};
     std::optional<Vec3d> cmc_sd;
     if (o.pinch_root_centres) cmc_sd = root_centre_sd_mm(Finger::kThumb, o.prior_dims);
-    pinch = fit_pinch_tips(recs, model, prior, prior_sd, 3.0, cmc_sd);
+    // Where no recording labels a contact, the pinches are found by the model so far (pinch.h,
+    // detect_contacts).
+    const bool any_contact = std::any_of(recs.begin(), recs.end(), [](const CalibRecording& r) {
+      return !r.spans("contact").empty();
+    });
+    std::vector<std::vector<PhaseSpan>> detected;
+    if (!any_contact && o.detect_contacts)
+      for (const CalibRecording& r : recs) detected.push_back(detect_contacts(r, model, prior));
+    pinch = fit_pinch_tips(recs, model, prior, prior_sd, 3.0, cmc_sd,
+                           any_contact || !o.detect_contacts ? nullptr : &detected);
+    if (!any_contact && o.detect_contacts) contacts_what = " detected pinch contacts";
     if (pinch && pinch->consistent) {
       p.tip_mm[static_cast<int>(Finger::kThumb)] = pinch->tip_mm[0];
       p.tip_mm[static_cast<int>(Finger::kIndex)] = pinch->tip_mm[1];
@@ -957,8 +968,8 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         fu.root_centre_mm = cmc_sd;
         cmc_sd.cwiseQuotient(rsd).maxCoeff(&ax);
         prior_verdict(base + ".root_centre_mm", cmc_sd[ax], rsd[ax], "cmc centre near the prior",
-                      "from " + std::to_string(pinch->contacts) +
-                          " pinch contacts, against the index mcp centre");
+                      "from " + std::to_string(pinch->contacts) + contacts_what +
+                          ", against the index mcp centre");
       } else {
         prior_verdict(base + ".root_centre_mm", vr[ax], rsd[ax], why);
       }
@@ -993,17 +1004,16 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         const int pf = f == Finger::kThumb ? 0 : (f == Finger::kIndex ? 1 : -1);
         if (k == 2 && pinch && !pinch->consistent && pf >= 0) {
           verdict(seg + ".next_centre_mm", Verdict::kNotExcited,
-                  "the " + std::to_string(pinch->contacts) +
-                      " pinch contacts disagree with the fitted chain (tip-to-tip RMS " +
+                  "the " + std::to_string(pinch->contacts) + contacts_what +
+                      " disagree with the fitted chain (tip-to-tip RMS " +
                       fmt(pinch->residual_rms_mm) +
                       " mm, lengths beyond 3 regression sd): fingertip length from the regression "
                       "prior");
         } else if (k == 2 && pinch && pf >= 0) {
           // The pinch fit's own standard deviation replaces the prior's along the bone.
           (*su.next_centre_mm)[1] = pinch->sd_mm[pf];
-          const std::string seen = "from " + std::to_string(pinch->contacts) +
-                                   " pinch contacts (tip-to-tip RMS " +
-                                   fmt(pinch->residual_rms_mm) + " mm)";
+          const std::string seen = "from " + std::to_string(pinch->contacts) + contacts_what +
+                                   " (tip-to-tip RMS " + fmt(pinch->residual_rms_mm) + " mm)";
           const double ratio = pinch->sd_mm[pf] / len_prior;
           if (ratio > o.not_excited_ratio)
             verdict(seg + ".next_centre_mm", Verdict::kNotExcited,

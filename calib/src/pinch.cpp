@@ -1,67 +1,150 @@
 #include "handkin/calib/pinch.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "handkin/calib/steps.h"
 
 namespace handkin::calib {
 
+namespace {
+
+constexpr std::array<Finger, 2> kPinchFingers{Finger::kThumb, Finger::kIndex};
+
+bool has_pinch_sensors(const CalibRecording& r) {
+  bool sensors = r.has_sensor(kHandSensor);
+  for (Finger f : kPinchFingers)
+    for (int k = 0; k < kSegmentsPerFinger; ++k) sensors = sensors && r.has_sensor(sensor_id(f, k));
+  return sensors;
+}
+
+}  // namespace
+
+TipToTip tip_to_tip(const CalibRecording& r, const HandModel& model, std::size_t from,
+                    std::size_t begin, std::size_t end) {
+  TipToTip out;
+  const std::size_t N = end > begin ? end - begin : 0;
+  out.d.assign(N, Vec3d::Zero());
+  out.u_thumb.assign(N, Vec3d::Zero());
+  out.u_index.assign(N, Vec3d::Zero());
+  const std::vector<Quatd> dH = strapdown(r, kHandSensor, from, begin, end);
+  const Quatd q_H_imuH = model.hand_q_seg_imu;
+  for (int fi = 0; fi < 2; ++fi) {
+    const FingerModel& fm = model.finger(kPinchFingers[fi]);
+    // The fingertip's direction in the distal segment (y for a model that handkin fit writes; a
+    // model with a lateral fingertip offset keeps it, the length scales it).
+    const Vec3d& n2 = fm.segments[2].next_centre_mm;
+    const Vec3d tip_dir = n2.norm() > 1e-9 ? Vec3d(n2.normalized()) : Vec3d(Vec3d::UnitY());
+    const double sign = fi == 0 ? 1.0 : -1.0;
+    std::vector<Vec3d>& u = fi == 0 ? out.u_thumb : out.u_index;
+    Quatd q_H_seg_flat = Quatd::Identity();
+    std::array<std::vector<Quatd>, kSegmentsPerFinger> dS;
+    std::array<Quatd, kSegmentsPerFinger> q_imuH_imus_flat;
+    for (int k = 0; k < kSegmentsPerFinger; ++k) {
+      q_H_seg_flat = q_H_seg_flat * fm.joints[k].q_neutral;
+      q_imuH_imus_flat[k] = q_H_imuH.conjugate() * q_H_seg_flat * fm.segments[k].q_seg_imu;
+      dS[k] = strapdown(r, sensor_id(kPinchFingers[fi], k), from, begin, end);
+    }
+    for (std::size_t n = 0; n < N; ++n) {
+      Vec3d p = fm.root_centre_mm;
+      for (int k = 0; k < kSegmentsPerFinger; ++k) {
+        const Quatd q_H_seg = q_H_imuH * dH[n].conjugate() * q_imuH_imus_flat[k] * dS[k][n] *
+                              fm.segments[k].q_seg_imu.conjugate();
+        if (k < 2)
+          p += q_H_seg * fm.segments[k].next_centre_mm;
+        else
+          u[n] = sign * (q_H_seg * tip_dir);
+      }
+      out.d[n] += sign * p;
+    }
+  }
+  return out;
+}
+
+std::vector<PhaseSpan> detect_contacts(const CalibRecording& r, const HandModel& model,
+                                       const std::array<double, 2>& tip_mm,
+                                       const ContactOptions& options) {
+  std::vector<PhaseSpan> out;
+  for (Finger f : kPinchFingers)
+    if (!model.has_finger(f)) return out;
+  if (!has_pinch_sensors(r)) return out;
+  std::vector<char> flex(r.size, 0);
+  for (const PhaseSpan& p : r.spans("flex"))
+    for (std::size_t n = p.begin; n < std::min(p.end, r.size); ++n) flex[n] = 1;
+  const auto max_n = static_cast<std::size_t>(options.max_from_flat_s / r.dt_s);
+  const auto min_n = static_cast<std::size_t>(options.min_contact_s / r.dt_s);
+  const auto trim = static_cast<std::size_t>(options.trim_s / r.dt_s);
+  for (const PhaseSpan& m : r.phases) {
+    if (m.label == "flat" || m.label == "rest" || m.label == "flex" || m.label == "contact")
+      continue;
+    // The strapdown runs from the nearest flat pose, forward or backward, up to max_from_flat_s.
+    const auto from = nearest_flat(r, m.begin, m.end);
+    if (!from) continue;
+    std::size_t begin = m.begin, end = m.end;
+    if (*from < m.begin)
+      end = std::min(end, *from + max_n);
+    else if (*from > max_n)
+      begin = std::max(begin, *from - max_n);
+    if (end <= begin + min_n) continue;
+    const TipToTip t = tip_to_tip(r, model, *from, begin, end);
+    const std::size_t N = end - begin;
+    std::vector<Vec3d> v(N);
+    for (std::size_t i = 0; i < N; ++i)
+      v[i] = t.d[i] + tip_mm[0] * t.u_thumb[i] + tip_mm[1] * t.u_index[i];
+    // Held together: the tips within max_distance_mm, their vector moving slower than
+    // max_speed_mm_s (central differences over ±half), outside the flex phases.
+    const std::size_t half = std::max<std::size_t>(1, static_cast<std::size_t>(0.05 / r.dt_s));
+    std::vector<char> held(N, 0);
+    for (std::size_t i = half; i + half < N; ++i) {
+      const double speed = (v[i + half] - v[i - half]).norm() / (2.0 * half * r.dt_s);
+      held[i] = !flex[begin + i] && v[i].norm() < options.max_distance_mm &&
+                speed < options.max_speed_mm_s;
+    }
+    std::size_t n = 0;
+    while (n < N) {
+      if (!held[n]) {
+        ++n;
+        continue;
+      }
+      std::size_t e = n;
+      while (e < N && held[e]) ++e;
+      if (e - n >= min_n + 2 * trim) out.push_back({"contact", begin + n + trim, begin + e - trim});
+      n = e;
+    }
+  }
+  return out;
+}
+
 std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
                                        const HandModel& model,
                                        const std::array<double, 2>& prior_mm,
                                        const std::array<double, 2>& prior_sd_mm, double sigma_mm,
-                                       const std::optional<Vec3d>& cmc_prior_sd_mm) {
-  const std::array<Finger, 2> fingers{Finger::kThumb, Finger::kIndex};
-  for (Finger f : fingers)
+                                       const std::optional<Vec3d>& cmc_prior_sd_mm,
+                                       const std::vector<std::vector<PhaseSpan>>* contacts) {
+  for (Finger f : kPinchFingers)
     if (!model.has_finger(f)) return std::nullopt;
   // Rows: 3 per contact (the mean tip-to-tip vector), whitened by sigma_mm.
   std::vector<Eigen::RowVector2d> rows;
   std::vector<double> rhs;
-  for (const CalibRecording& r : recs) {
-    bool sensors = r.has_sensor(kHandSensor);
-    for (Finger f : fingers)
-      for (int k = 0; k < kSegmentsPerFinger; ++k)
-        sensors = sensors && r.has_sensor(sensor_id(f, k));
-    if (!sensors) continue;
-    for (const PhaseSpan& c : r.spans("contact")) {
+  for (std::size_t ri = 0; ri < recs.size(); ++ri) {
+    const CalibRecording& r = recs[ri];
+    if (!has_pinch_sensors(r)) continue;
+    const std::vector<PhaseSpan> spans =
+        contacts && ri < contacts->size() ? (*contacts)[ri] : r.spans("contact");
+    for (const PhaseSpan& c : spans) {
       if (c.end <= c.begin + 2) continue;
       const auto start = nearest_flat(r, c.begin, c.end);
       if (!start) continue;
-      const std::size_t from = *start;
-      const std::vector<Quatd> dH = strapdown(r, kHandSensor, from, c.begin, c.end);
-      const Quatd q_H_imuH = model.hand_q_seg_imu;
+      const TipToTip t = tip_to_tip(r, model, *start, c.begin, c.end);
       Vec3d d = Vec3d::Zero();
       std::array<Vec3d, 2> u{Vec3d::Zero(), Vec3d::Zero()};
-      for (int fi = 0; fi < 2; ++fi) {
-        const FingerModel& fm = model.finger(fingers[fi]);
-        // The fingertip's direction in the distal segment (y for a model that handkin fit
-        // writes; a model with a lateral fingertip offset keeps it, the length scales it).
-        const Vec3d& n2 = fm.segments[2].next_centre_mm;
-        const Vec3d tip_dir = n2.norm() > 1e-9 ? Vec3d(n2.normalized()) : Vec3d(Vec3d::UnitY());
-        const double sign = fi == 0 ? 1.0 : -1.0;
-        Quatd q_H_seg_flat = Quatd::Identity();
-        std::array<std::vector<Quatd>, kSegmentsPerFinger> dS;
-        std::array<Quatd, kSegmentsPerFinger> q_imuH_imus_flat;
-        for (int k = 0; k < kSegmentsPerFinger; ++k) {
-          q_H_seg_flat = q_H_seg_flat * fm.joints[k].q_neutral;
-          q_imuH_imus_flat[k] = q_H_imuH.conjugate() * q_H_seg_flat * fm.segments[k].q_seg_imu;
-          dS[k] = strapdown(r, sensor_id(fingers[fi], k), from, c.begin, c.end);
-        }
-        for (std::size_t n = 0; n < c.end - c.begin; ++n) {
-          Vec3d p = fm.root_centre_mm;
-          for (int k = 0; k < kSegmentsPerFinger; ++k) {
-            const Quatd q_H_seg = q_H_imuH * dH[n].conjugate() * q_imuH_imus_flat[k] * dS[k][n] *
-                                  fm.segments[k].q_seg_imu.conjugate();
-            if (k < 2)
-              p += q_H_seg * fm.segments[k].next_centre_mm;
-            else
-              u[fi] += sign * (q_H_seg * tip_dir);
-          }
-          d += sign * p;
-        }
+      for (std::size_t n = 0; n < t.d.size(); ++n) {
+        d += t.d[n];
+        u[0] += t.u_thumb[n];
+        u[1] += t.u_index[n];
       }
-      const double m = static_cast<double>(c.end - c.begin);
+      const double m = static_cast<double>(t.d.size());
       d /= m;
       u[0] /= m;
       u[1] /= m;

@@ -112,6 +112,42 @@ TEST(RestDetection, OneSpikeDoesNotSplitARest) {
   EXPECT_EQ(flat_samples(split), 0u);
 }
 
+TEST(RestDetection, ALaterRestInTheFlatPoseIsAFlatPoseAgain) {
+  // 3 s flat, a quarter turn about z and back, 3 s at rest: flat again (the strapdown of the
+  // motion before it may start there). A quarter turn without the way back: a rest, not flat.
+  const auto samples = [](bool back) {
+    std::vector<ImuSample> out;
+    const double dt = 0.01, w = 0.5 * kPi / 2.0;  // 90° in 2 s
+    double a = 0.0;
+    for (int i = 0; i < 1000; ++i) {
+      const double t = i * dt;
+      double rate = 0.0;
+      if (t >= 3.0 && t < 5.0) rate = w;
+      if (back && t >= 5.0 && t < 7.0) rate = -w;
+      for (SensorId s : {kHandSensor, sensor_id(Finger::kIndex, 0)}) {
+        ImuSample m;
+        m.t_ns = static_cast<std::int64_t>(i) * 10'000'000;
+        m.sensor = s;
+        m.has_gyr = m.has_acc = true;
+        m.gyr_rad_s = Vec3d(0.0, 0.0, rate);  // about z: gravity turns in the IMU
+        m.acc_m_s2 = Vec3d(9.81 * std::cos(a), -9.81 * std::sin(a), 0.0);
+        out.push_back(m);
+      }
+      a += rate * dt;
+    }
+    return out;
+  };
+  io::RecordingMeta meta;
+  meta.protocol = "calibration";
+  EXPECT_EQ(make_recording(meta, samples(true), "back").spans("flat").size(), 2u);
+  const CalibRecording turned = make_recording(meta, samples(false), "turned");
+  EXPECT_EQ(turned.spans("flat").size(), 1u);
+  EXPECT_EQ(turned.spans("rest").size(), 1u);
+  DataOptions first_only;
+  first_only.flat_match_deg = 0.0;
+  EXPECT_EQ(make_recording(meta, samples(true), "back", first_only).spans("flat").size(), 1u);
+}
+
 TEST(FlexDetection, TheFingersFlexingTogetherIsAFlexPhase) {
   io::RecordingMeta meta;
   meta.protocol = "calibration";

@@ -2,6 +2,7 @@
 // phases, on noise-free simulated calibration recordings with joints that are the model's.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -129,6 +130,72 @@ TEST(Pinch, FitPlacesTheThumbCmcFromTheContactsAndSaysSo) {
   const auto& ui = a.uncertainty->fingers[static_cast<int>(Finger::kIndex)];
   ASSERT_TRUE(ut && ui && ut->root_centre_mm && ui->root_centre_mm);
   for (int k = 0; k < 3; ++k) EXPECT_GE((*ut->root_centre_mm)[k], (*ui->root_centre_mm)[k]);
+}
+
+/// The simulated calibration of `seed` (sensor errors, non-ideal joints), its recording.yaml
+/// without the `contact` phases.
+struct WithoutContacts {
+  sim::SimRecording sim;
+  CalibRecording labelled, unlabelled;
+};
+WithoutContacts without_contacts(int seed) {
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = static_cast<std::uint64_t>(seed);
+  WithoutContacts w;
+  w.sim = sim::simulate(so);
+  io::RecordingMeta meta = w.sim.meta;
+  std::erase_if(meta.phases, [](const io::Phase& p) { return p.label == "contact"; });
+  w.labelled = make_recording(w.sim.meta, w.sim.samples, "labelled");
+  w.unlabelled = make_recording(meta, w.sim.samples, "unlabelled");
+  return w;
+}
+
+TEST(Pinch, ContactsWithoutLabelsAreFoundByTheModel) {
+  // The three pinches of the calibration, found with the true chain and fingertips 10 mm too
+  // long or too short (the regression's tips are 10-20 mm apart at a contact): each detected
+  // span lies within a labelled contact but for 0.2 s, covers 80 % of it, and nothing else is
+  // taken for one (the tips pass each other, come near in the fist).
+  const WithoutContacts w = without_contacts(6);
+  const std::vector<PhaseSpan> labels = w.labelled.spans("contact");
+  ASSERT_EQ(labels.size(), 3u);
+  const HandModel& m = w.sim.truth;
+  const std::array<double, 2> tips{tip_length(m, Finger::kThumb), tip_length(m, Finger::kIndex)};
+  const std::size_t slack = static_cast<std::size_t>(0.2 / w.unlabelled.dt_s);
+  for (double off : {-10.0, 10.0}) {
+    const std::vector<PhaseSpan> found =
+        detect_contacts(w.unlabelled, m, {tips[0] + off, tips[1] + off});
+    ASSERT_EQ(found.size(), labels.size()) << "tips off by " << off << " mm";
+    for (std::size_t i = 0; i < found.size(); ++i) {
+      EXPECT_EQ(found[i].label, "contact");
+      EXPECT_GE(found[i].begin + slack, labels[i].begin);
+      EXPECT_LE(found[i].end, labels[i].end + slack);
+      const std::size_t b = std::max(found[i].begin, labels[i].begin);
+      const std::size_t e = std::min(found[i].end, labels[i].end);
+      EXPECT_GT(static_cast<double>(e - b),
+                0.8 * static_cast<double>(labels[i].end - labels[i].begin));
+    }
+  }
+}
+
+TEST(Pinch, FitWithoutContactLabelsPlacesTheThumbCmcAsWithThem) {
+  // Without the contacts the thumb CMC centre is the prior's (10 mm off on seed 1); the detected
+  // contacts give the labelled fit's to within 0.5 mm, and the verdict says where it came from.
+  const WithoutContacts w = without_contacts(1);
+  const HandModel a = fit({w.labelled}, FitOptions{});
+  const HandModel b = fit({w.unlabelled}, FitOptions{});
+  const Vec3d ca = a.finger(Finger::kThumb).root_centre_mm;
+  const Vec3d cb = b.finger(Finger::kThumb).root_centre_mm;
+  EXPECT_LT((ca - cb).norm(), 0.5)
+      << "labelled " << ca.transpose() << ", detected " << cb.transpose();
+  EXPECT_NEAR(tip_length(a, Finger::kThumb), tip_length(b, Finger::kThumb), 0.5);
+  EXPECT_NEAR(tip_length(a, Finger::kIndex), tip_length(b, Finger::kIndex), 0.5);
+  ASSERT_TRUE(b.fit);
+  bool said = false;
+  for (const ParameterVerdict& v : b.fit->verdicts)
+    if (v.parameter == "fingers.thumb.root_centre_mm")
+      said = v.reason.find("3 detected pinch contacts") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 }  // namespace

@@ -87,6 +87,9 @@ struct FitOptions {
   /// its prior: the contacts see it against the index MCP centre, and the lever arm hardly sees
   /// it (the hand turns slowly). false: the fingertip lengths alone.
   bool pinch_root_centres = true;
+  /// Where no recording labels a `contact` phase, the pinch step takes the contacts that
+  /// detect_contacts (pinch.h) finds with the model fitted so far. false: no contacts then.
+  bool detect_contacts = true;
   /// Prior sd of each joint's pronation per flexion (rad/rad, coupled_axis() in costs.h); 0
   /// fits fixed hinges.
   double coupling_sigma = 0.1;

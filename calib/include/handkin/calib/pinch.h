@@ -55,16 +55,48 @@ struct PinchFit {
   Vec3d cmc_sd_mm = Vec3d::Zero();
 };
 
+/// The tip-to-tip vector of the thumb and the index in H (mm) at the grid instants [begin, end)
+/// of a recording, by the model's kinematics with the orientations strapped down from the flat
+/// pose at `from` (above): thumb tip - index tip = d + ℓ_t u_thumb + ℓ_i u_index for fingertip
+/// lengths ℓ_t, ℓ_i (u_index already carries the minus sign).
+struct TipToTip {
+  std::vector<Vec3d> d, u_thumb, u_index;
+};
+TipToTip tip_to_tip(const CalibRecording& rec, const HandModel& model, std::size_t from,
+                    std::size_t begin, std::size_t end);
+
+/// Options of the contact detection.
+struct ContactOptions {
+  double max_distance_mm = 30.0;  ///< tips within this of each other (about 60 mm apart or more
+                                  ///< otherwise in SPEC's calibration), ...
+  double max_speed_mm_s = 10.0;   ///< ... their vector moving slower than this, ...
+  double min_contact_s = 0.5;     ///< ... for at least this long (after the trim): a contact
+  double trim_s = 0.05;           ///< trimmed at both ends (the approach and the release)
+  double max_from_flat_s = 60.0;  ///< only this long after the flat pose (strapdown drift)
+};
+
+/// Thumb-index contacts of a recording that labels none (SPEC §7 `contact`): the spans of the
+/// motion after a flat pose, outside the flex phases, in which the model (with the fingertip
+/// lengths tip_mm, thumb then index) puts the two tips within max_distance_mm of each other and
+/// their tip-to-tip vector holds still (slower than max_speed_mm_s). The model's tips need not
+/// meet: with the regression's lengths they are 10-20 mm apart during a simulated contact.
+/// Labelled "contact". Empty when the model or the
+/// recording lacks the thumb or the index.
+std::vector<PhaseSpan> detect_contacts(const CalibRecording& rec, const HandModel& model,
+                                       const std::array<double, 2>& tip_mm,
+                                       const ContactOptions& options = {});
+
 /// Fits the thumb and index fingertip lengths from the `contact` phases of the recordings, with
 /// the rest of `model` held (it must have the thumb and the index). prior_mm / prior_sd_mm: the
 /// regression's lengths and spread (thumb, index). nullopt when no recording has a contact phase
 /// with a flat phase to start the strapdown from, or a finger is missing. cmc_prior_sd_mm: when
 /// given (sd per axis in H, mm, each > 0), the thumb CMC centre's shift is fitted too (above).
-std::optional<PinchFit> fit_pinch_tips(const std::vector<CalibRecording>& recs,
-                                       const HandModel& model,
-                                       const std::array<double, 2>& prior_mm,
-                                       const std::array<double, 2>& prior_sd_mm,
-                                       double sigma_mm = 3.0,
-                                       const std::optional<Vec3d>& cmc_prior_sd_mm = {});
+/// contacts: when given, the contact spans per recording (as recs) to use instead of the
+/// recordings' `contact` phases (detect_contacts).
+std::optional<PinchFit> fit_pinch_tips(
+    const std::vector<CalibRecording>& recs, const HandModel& model,
+    const std::array<double, 2>& prior_mm, const std::array<double, 2>& prior_sd_mm,
+    double sigma_mm = 3.0, const std::optional<Vec3d>& cmc_prior_sd_mm = {},
+    const std::vector<std::vector<PhaseSpan>>* contacts = nullptr);
 
 }  // namespace handkin::calib
