@@ -18,6 +18,10 @@
 // the chips (FitOptions::chips, as `handkin fit --chip-calibration FILE` does).
 // --nominal-centres: score the centres, lengths and p_seg_imu against the centres the subject was
 // drawn with instead of truth.yaml's functional ones (docs/simulator.md, "What truth.yaml says").
+// --no-phases: the recordings' phases cleared before make_recording, as a recording.yaml without
+// them (the fit detects the rests, the flex phase and the contacts); prints the detected flex
+// spans beside the simulator's labels.
+// --no-contacts: only the `contact` phases cleared (the fit detects the contacts).
 // N_SUBJECTS runs seeds 1..N; --seeds A-B runs seeds A..B (so a long study can be split into
 // several runs). --detail prints every segment's errors, the rotation error as a rotation vector
 // in the segment frame (deg: x dorsal, y distal, z flexion axis) next to its reported sd.
@@ -299,7 +303,7 @@ int main(int argc, char** argv) {
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
   std::array<double, 3> neutral_sigma = calib::FitOptions{}.neutral_sigma_deg;
   bool pinch_roots = calib::FitOptions{}.pinch_root_centres;
-  bool no_phases = false;
+  bool no_phases = false, no_contacts = false;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
@@ -324,6 +328,8 @@ int main(int argc, char** argv) {
       acc_bias_full = true;
     } else if (std::strcmp(argv[i], "--no-phases") == 0) {
       no_phases = true;
+    } else if (std::strcmp(argv[i], "--no-contacts") == 0) {
+      no_contacts = true;
     } else if (std::strcmp(argv[i], "--no-pinch-roots") == 0) {
       pinch_roots = false;
     } else if (std::strcmp(argv[i], "--neutral-sigma-deg") == 0 && i + 1 < argc) {
@@ -369,6 +375,10 @@ int main(int argc, char** argv) {
     const sim::SimRecording rec = sim::simulate(so);
     io::RecordingMeta meta = rec.meta;
     if (no_phases) meta.phases.clear();  // as a recording.yaml without `phases`
+    if (no_contacts)
+      meta.phases.erase(std::remove_if(meta.phases.begin(), meta.phases.end(),
+                                       [](const io::Phase& p) { return p.label == "contact"; }),
+                        meta.phases.end());
     const calib::CalibRecording cr =
         calib::make_recording(meta, rec.samples, "subject " + std::to_string(s));
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
