@@ -10,6 +10,7 @@
 #include "handkin/model/names.h"
 #include "handkin/model/rotation.h"
 #include "handkin/sim/simulator.h"
+#include "simulated.h"
 
 namespace handkin::calib {
 namespace {
@@ -76,6 +77,11 @@ double span_seconds(const std::vector<PhaseSpan>& spans, double dt) {
   double s = 0.0;
   for (const PhaseSpan& p : spans) s += static_cast<double>(p.end - p.begin) * dt;
   return s;
+}
+
+/// The simulated calibration of `seed`, and the same without any phase.
+testing::SimulatedCalibration calibration(int seed) {
+  return testing::simulated_calibration(seed, [](const io::Phase&) { return true; });
 }
 
 std::size_t flat_samples(const CalibRecording& r) {
@@ -173,16 +179,10 @@ TEST(FlexDetection, FindsTheFlexPhaseOfAnUnlabelledCalibration) {
   // The simulated calibration (SPEC §7): its flex phase is found to within the turn-arounds at
   // its ends, and nothing of the free phase (spreads, the fast flexions of 0.3 s each, the
   // thumb's circles and pinches, the hand turning by 50°) is taken for one.
-  sim::SimOptions so;
-  so.protocol = "calibration";
-  so.seed = 1;
-  const sim::SimRecording rec = sim::simulate(so);
-  io::RecordingMeta bare = rec.meta;
-  bare.phases.clear();
-  const CalibRecording r = make_recording(bare, rec.samples, "unlabelled");
+  const testing::SimulatedCalibration c = calibration(1);
+  const CalibRecording& r = c.unlabelled;
   const std::vector<PhaseSpan> found = detect_flexion(r, DataOptions{});
-  const CalibRecording labelled = make_recording(rec.meta, rec.samples, "labelled");
-  const std::vector<PhaseSpan> truth = labelled.spans("flex");
+  const std::vector<PhaseSpan> truth = c.labelled.spans("flex");
   ASSERT_EQ(truth.size(), 1u);
   ASSERT_EQ(found.size(), 1u);
   const std::size_t b = std::max(found[0].begin, truth[0].begin);
@@ -199,14 +199,9 @@ TEST(Unlabelled, CalibrationWithoutPhasesKeepsEveryFrameTheRightWayUp) {
   // frame came out 179° off, and with relative-rate samples from all the motion (no flex phase
   // detected) 9.5° off, dragged by the thumb CMC's neutral, flipped (174°). Now the hand is 2.6°
   // off and the CMC's neutral 2.6° (docs/calibration.md, "Recordings without phases").
-  sim::SimOptions so;
-  so.protocol = "calibration";
-  so.seed = 4;
-  const sim::SimRecording rec = sim::simulate(so);
-  io::RecordingMeta meta = rec.meta;
-  meta.phases.clear();
-  const CalibRecording cr = make_recording(meta, rec.samples, "unlabelled");
-  const HandModel fit = calib::fit(std::vector<CalibRecording>{cr}, FitOptions{});
+  const testing::SimulatedCalibration c = calibration(4);
+  const sim::SimRecording& rec = c.sim;
+  const HandModel fit = calib::fit(std::vector<CalibRecording>{c.unlabelled}, FitOptions{});
   EXPECT_LT(fit.hand_q_seg_imu.angularDistance(rec.truth.hand_q_seg_imu) * kDegPerRad, 5.0);
   EXPECT_LT(
       fit.finger(Finger::kThumb)
@@ -224,14 +219,11 @@ TEST(Unlabelled, CalibrationWithoutPhasesKeepsEveryFrameTheRightWayUp) {
 }
 
 TEST(Unlabelled, MotionGivesRelativeSamplesOnlyWhereNoRecordingIsLabelled) {
-  sim::SimOptions so;
-  so.protocol = "calibration";
-  so.seed = 1;
-  const sim::SimRecording rec = sim::simulate(so);
-  io::RecordingMeta bare = rec.meta;
-  bare.phases.clear();
-  const CalibRecording labelled = make_recording(rec.meta, rec.samples, "labelled");
-  const CalibRecording unlabelled = make_recording(bare, rec.samples, "unlabelled");
+  // The fallback where no flex phase is labelled or detected (collect_joint_samples alone, before
+  // fit() labels the detected one).
+  const testing::SimulatedCalibration c = calibration(1);
+  const CalibRecording& labelled = c.labelled;
+  const CalibRecording& unlabelled = c.unlabelled;
   FitOptions o;
   o.max_samples_per_joint = 0;  // every sample, so that the counts compare
   const auto count = [&](std::vector<CalibRecording> recs, Finger f, int k) {

@@ -10,6 +10,7 @@
 #include "handkin/calib/data.h"
 #include "handkin/calib/pinch.h"
 #include "handkin/sim/simulator.h"
+#include "simulated.h"
 
 namespace handkin::calib {
 namespace {
@@ -132,23 +133,10 @@ TEST(Pinch, FitPlacesTheThumbCmcFromTheContactsAndSaysSo) {
   for (int k = 0; k < 3; ++k) EXPECT_GE((*ut->root_centre_mm)[k], (*ui->root_centre_mm)[k]);
 }
 
-/// The simulated calibration of `seed` (sensor errors, non-ideal joints), its recording.yaml
-/// without the `contact` phases.
-struct WithoutContacts {
-  sim::SimRecording sim;
-  CalibRecording labelled, unlabelled;
-};
-WithoutContacts without_contacts(int seed) {
-  sim::SimOptions so;
-  so.protocol = "calibration";
-  so.seed = static_cast<std::uint64_t>(seed);
-  WithoutContacts w;
-  w.sim = sim::simulate(so);
-  io::RecordingMeta meta = w.sim.meta;
-  std::erase_if(meta.phases, [](const io::Phase& p) { return p.label == "contact"; });
-  w.labelled = make_recording(w.sim.meta, w.sim.samples, "labelled");
-  w.unlabelled = make_recording(meta, w.sim.samples, "unlabelled");
-  return w;
+/// The simulated calibration of `seed`, and the same without its `contact` phases.
+testing::SimulatedCalibration without_contacts(int seed) {
+  return testing::simulated_calibration(seed,
+                                        [](const io::Phase& p) { return p.label == "contact"; });
 }
 
 TEST(Pinch, ContactsWithoutLabelsAreFoundByTheModel) {
@@ -156,7 +144,7 @@ TEST(Pinch, ContactsWithoutLabelsAreFoundByTheModel) {
   // long or too short (the regression's tips are 10-20 mm apart at a contact): each detected
   // span lies within a labelled contact but for 0.2 s, covers 80 % of it, and nothing else is
   // taken for one (the tips pass each other, come near in the fist).
-  const WithoutContacts w = without_contacts(6);
+  const testing::SimulatedCalibration w = without_contacts(6);
   const std::vector<PhaseSpan> labels = w.labelled.spans("contact");
   ASSERT_EQ(labels.size(), 3u);
   const HandModel& m = w.sim.truth;
@@ -181,7 +169,7 @@ TEST(Pinch, ContactsWithoutLabelsAreFoundByTheModel) {
 TEST(Pinch, FitWithoutContactLabelsPlacesTheThumbCmcAsWithThem) {
   // Without the contacts the thumb CMC centre is the prior's (10 mm off on seed 1); the detected
   // contacts give the labelled fit's to within 0.5 mm, and the verdict says where it came from.
-  const WithoutContacts w = without_contacts(1);
+  const testing::SimulatedCalibration w = without_contacts(1);
   const HandModel a = fit({w.labelled}, FitOptions{});
   const HandModel b = fit({w.unlabelled}, FitOptions{});
   const Vec3d ca = a.finger(Finger::kThumb).root_centre_mm;
