@@ -69,9 +69,11 @@ std::vector<PhaseSpan> detect_contacts(const CalibRecording& r, const HandModel&
   for (Finger f : kPinchFingers)
     if (!model.has_finger(f)) return out;
   if (!has_pinch_sensors(r)) return out;
-  std::vector<char> flex(r.size, 0);
+  // Instants not to look at: the flex phases, and those already in a contact (labelled phases
+  // may overlap, and each instant counts once).
+  std::vector<char> skip(r.size, 0);
   for (const PhaseSpan& p : r.spans("flex"))
-    for (std::size_t n = p.begin; n < std::min(p.end, r.size); ++n) flex[n] = 1;
+    for (std::size_t n = p.begin; n < std::min(p.end, r.size); ++n) skip[n] = 1;
   const auto max_n = static_cast<std::size_t>(options.max_from_flat_s / r.dt_s);
   const auto min_n = static_cast<std::size_t>(options.min_contact_s / r.dt_s);
   const auto trim = static_cast<std::size_t>(options.trim_s / r.dt_s);
@@ -93,12 +95,12 @@ std::vector<PhaseSpan> detect_contacts(const CalibRecording& r, const HandModel&
     for (std::size_t i = 0; i < N; ++i)
       v[i] = t.d[i] + tip_mm[0] * t.u_thumb[i] + tip_mm[1] * t.u_index[i];
     // Held together: the tips within max_distance_mm, their vector moving slower than
-    // max_speed_mm_s (central differences over ±half), outside the flex phases.
+    // max_speed_mm_s (central differences over ±half), outside the skipped instants.
     const std::size_t half = std::max<std::size_t>(1, static_cast<std::size_t>(0.05 / r.dt_s));
     std::vector<char> held(N, 0);
     for (std::size_t i = half; i + half < N; ++i) {
       const double speed = (v[i + half] - v[i - half]).norm() / (2.0 * half * r.dt_s);
-      held[i] = !flex[begin + i] && v[i].norm() < options.max_distance_mm &&
+      held[i] = !skip[begin + i] && v[i].norm() < options.max_distance_mm &&
                 speed < options.max_speed_mm_s;
     }
     std::size_t n = 0;
@@ -109,7 +111,11 @@ std::vector<PhaseSpan> detect_contacts(const CalibRecording& r, const HandModel&
       }
       std::size_t e = n;
       while (e < N && held[e]) ++e;
-      if (e - n >= min_n + 2 * trim) out.push_back({"contact", begin + n + trim, begin + e - trim});
+      if (e - n >= min_n + 2 * trim) {
+        out.push_back({"contact", begin + n + trim, begin + e - trim});
+        std::fill(skip.begin() + static_cast<std::ptrdiff_t>(begin + n),
+                  skip.begin() + static_cast<std::ptrdiff_t>(begin + e), 1);
+      }
       n = e;
     }
   }

@@ -80,8 +80,8 @@ struct ContactOptions {
 /// lengths tip_mm, thumb then index) puts the two tips within max_distance_mm of each other and
 /// their tip-to-tip vector holds still (slower than max_speed_mm_s). The model's tips need not
 /// meet: with the regression's lengths they are 10-20 mm apart during a simulated contact.
-/// Labelled "contact". Empty when the model or the
-/// recording lacks the thumb or the index.
+/// Labelled "contact"; an instant in two overlapping phases counts once. Empty when the model
+/// or the recording lacks the thumb or the index.
 std::vector<PhaseSpan> detect_contacts(const CalibRecording& rec, const HandModel& model,
                                        const std::array<double, 2>& tip_mm,
                                        const ContactOptions& options = {});
