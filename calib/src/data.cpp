@@ -167,6 +167,9 @@ std::vector<PhaseSpan> detect_flexion(const CalibRecording& rec, const DataOptio
     }
   }
   if (tips.size() < 2) return out;
+  // All of them, or all but one where there are three or more: a finger that does not flex (a
+  // stiff joint, a splint) leaves the others' flexion a flexion phase.
+  const std::size_t needed = std::max<std::size_t>(2, tips.size() - 1);
   std::vector<char> motion(rec.size, 0);
   for (const PhaseSpan& p : rec.phases)
     if (p.label != "flat" && p.label != "rest")
@@ -176,10 +179,10 @@ std::vector<PhaseSpan> detect_flexion(const CalibRecording& rec, const DataOptio
   std::vector<char> flexing(rec.size, 0);
   for (std::size_t n = 0; n < rec.size; ++n) {
     if (!motion[n]) continue;
-    double slowest = 1e300;
+    std::size_t fast = 0;
     for (SensorId s : tips)
-      slowest = std::min(slowest, rec.sensors[s].gyr_rad_s[n].norm() - hand[n].norm());
-    flexing[n] = slowest > options.flex_rate_rad_s ? 1 : 0;
+      if (rec.sensors[s].gyr_rad_s[n].norm() - hand[n].norm() > options.flex_rate_rad_s) ++fast;
+    flexing[n] = fast >= needed ? 1 : 0;
   }
   close_gaps(flexing, static_cast<std::size_t>(std::lround(options.max_flex_gap_s / rec.dt_s)));
   for (auto [b, e] : runs(flexing, static_cast<std::size_t>(options.min_flex_s / rec.dt_s)))

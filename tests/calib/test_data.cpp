@@ -169,9 +169,13 @@ TEST(FlexDetection, TheFingersFlexingTogetherIsAFlexPhase) {
   ASSERT_EQ(all.size(), 1u);
   EXPECT_EQ(all.front().label, "flex");
   EXPECT_GT(span_seconds(all, dt), 7.0);
-  // The hand turning alone, three fingers of four, or a burst shorter than min_flex_s: none.
+  // Three fingers of four (the fourth stiff): the same span.
+  const auto [three, dt3] = detect(8.0, 0.5, 3);
+  ASSERT_EQ(three.size(), 1u);
+  EXPECT_GT(span_seconds(three, dt3), 7.0);
+  // The hand turning alone, two fingers of four, or a burst shorter than min_flex_s: none.
   EXPECT_TRUE(detect(8.0, 1.5, 0).first.empty());
-  EXPECT_TRUE(detect(8.0, 0.5, 3).first.empty());
+  EXPECT_TRUE(detect(8.0, 0.5, 2).first.empty());
   EXPECT_TRUE(detect(3.0, 0.5, 4).first.empty());
 }
 

@@ -90,8 +90,8 @@ struct DataOptions {
   /// direction in the first (the hand laid flat again); 0: only the first
   double flat_match_deg = 2.0;
   double gravity_m_s2 = 9.81;
-  /// Flexion detection (detect_flexion): every long finger's outermost gyroscope norm exceeds
-  /// the hand's by this, ...
+  /// Flexion detection (detect_flexion): the outermost gyroscope norm of every long finger but
+  /// at most one exceeds the hand's by this, ...
   double flex_rate_rad_s = 1.0;
   double max_flex_gap_s = 0.6;  ///< ... lapses up to this long closed (the turn-arounds), ...
   double min_flex_s = 5.0;      ///< ... for at least this long: a flexion phase
@@ -127,9 +127,11 @@ std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions&
 
 /// Flexion detection on a built grid whose phases are labelled (rests found): the spans, labelled
 /// "flex", of the motion in which the long fingers flex and extend together, as in the
-/// calibration's flex phase (SPEC §7). An instant flexes when the gyroscope norm of every long
-/// finger's outermost IMU exceeds the hand IMU's by flex_rate_rad_s (the hand turning alone, a
-/// spread, the thumb alone or one finger alone do not); lapses of at most max_flex_gap_s (the
+/// calibration's flex phase (SPEC §7). An instant flexes when the gyroscope norm of the
+/// outermost IMU of every long finger exceeds the hand IMU's by flex_rate_rad_s, or of all but
+/// one where the glove has three or four (a finger that cannot flex, say a stiff joint, does not
+/// keep the others' flexion from counting). The hand turning alone, a spread, the thumb alone,
+/// or fewer fingers do not count. Lapses of at most max_flex_gap_s (the
 /// turn-arounds between flexion and extension) are closed, and spans shorter than min_flex_s
 /// dropped. Empty without the hand IMU or with fewer than two long fingers. fit() labels these
 /// spans where no recording of the fit has a `flex` phase of its own.
