@@ -54,39 +54,6 @@ double median_step(const std::vector<double>& t) {
   return d[d.size() / 2];
 }
 
-/// Closes every run of zeros of at most max_gap samples between ones (not at the ends).
-void close_gaps(std::vector<char>& mask, std::size_t max_gap) {
-  for (std::size_t n = 0; n < mask.size();) {
-    if (mask[n]) {
-      ++n;
-      continue;
-    }
-    std::size_t e = n;
-    while (e < mask.size() && !mask[e]) ++e;
-    if (n > 0 && e < mask.size() && e - n <= max_gap)
-      std::fill(mask.begin() + static_cast<std::ptrdiff_t>(n),
-                mask.begin() + static_cast<std::ptrdiff_t>(e), 1);
-    n = e;
-  }
-}
-
-/// The runs of ones of at least min_len samples, as [begin, end).
-std::vector<std::pair<std::size_t, std::size_t>> runs(const std::vector<char>& mask,
-                                                      std::size_t min_len) {
-  std::vector<std::pair<std::size_t, std::size_t>> out;
-  for (std::size_t n = 0; n < mask.size();) {
-    if (!mask[n]) {
-      ++n;
-      continue;
-    }
-    std::size_t e = n;
-    while (e < mask.size() && mask[e]) ++e;
-    if (e - n >= min_len) out.emplace_back(n, e);
-    n = e;
-  }
-  return out;
-}
-
 /// The grid, the phases and the rest-phase gyroscope bias from rec.raw (rec.name and rec.meta
 /// set; rec.sensors, phases and gyr_bias_rad_s empty).
 void build_grid(CalibRecording& rec, const DataOptions& options);
@@ -120,6 +87,37 @@ std::vector<PhaseSpan> CalibRecording::spans(const std::string& label) const {
   return out;
 }
 
+void close_gaps(std::vector<char>& mask, std::size_t max_gap) {
+  for (std::size_t n = 0; n < mask.size();) {
+    if (mask[n]) {
+      ++n;
+      continue;
+    }
+    std::size_t e = n;
+    while (e < mask.size() && !mask[e]) ++e;
+    if (n > 0 && e < mask.size() && e - n <= max_gap)
+      std::fill(mask.begin() + static_cast<std::ptrdiff_t>(n),
+                mask.begin() + static_cast<std::ptrdiff_t>(e), 1);
+    n = e;
+  }
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> mask_runs(const std::vector<char>& mask,
+                                                           std::size_t min_len) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t n = 0; n < mask.size();) {
+    if (!mask[n]) {
+      ++n;
+      continue;
+    }
+    std::size_t e = n;
+    while (e < mask.size() && mask[e]) ++e;
+    if (e - n >= min_len) out.emplace_back(n, e);
+    n = e;
+  }
+  return out;
+}
+
 std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions& options) {
   std::vector<char> quiet(rec.size, 1);
   const std::size_t half = std::max<std::size_t>(
@@ -145,7 +143,7 @@ std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions&
   std::vector<PhaseSpan> out;
   // Trim 0.2 s at both ends: the transition in and out of the rest.
   const std::size_t trim = static_cast<std::size_t>(0.2 / rec.dt_s);
-  for (auto [b, e] : runs(quiet, static_cast<std::size_t>(options.min_rest_s / rec.dt_s))) {
+  for (auto [b, e] : mask_runs(quiet, static_cast<std::size_t>(options.min_rest_s / rec.dt_s))) {
     PhaseSpan sp{"rest", b + (b > 0 ? trim : 0), e - (e < rec.size ? trim : 0)};
     if (sp.end > sp.begin) out.push_back(sp);
   }
@@ -185,7 +183,7 @@ std::vector<PhaseSpan> detect_flexion(const CalibRecording& rec, const DataOptio
     flexing[n] = fast >= needed ? 1 : 0;
   }
   close_gaps(flexing, static_cast<std::size_t>(std::lround(options.max_flex_gap_s / rec.dt_s)));
-  for (auto [b, e] : runs(flexing, static_cast<std::size_t>(options.min_flex_s / rec.dt_s)))
+  for (auto [b, e] : mask_runs(flexing, static_cast<std::size_t>(options.min_flex_s / rec.dt_s)))
     out.push_back({"flex", b, e});
   return out;
 }

@@ -854,12 +854,13 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     const bool any_contact = std::any_of(recs.begin(), recs.end(), [](const CalibRecording& r) {
       return !r.spans("contact").empty();
     });
+    const bool detect = !any_contact && o.detect_contacts;
     std::vector<std::vector<PhaseSpan>> detected;
-    if (!any_contact && o.detect_contacts)
+    if (detect) {
       for (const CalibRecording& r : recs) detected.push_back(detect_contacts(r, model, prior));
-    pinch = fit_pinch_tips(recs, model, prior, prior_sd, 3.0, cmc_sd,
-                           any_contact || !o.detect_contacts ? nullptr : &detected);
-    if (!any_contact && o.detect_contacts) contacts_what = " detected pinch contacts";
+      contacts_what = " detected pinch contacts";
+    }
+    pinch = fit_pinch_tips(recs, model, prior, prior_sd, 3.0, cmc_sd, detect ? &detected : nullptr);
     if (pinch && pinch->consistent) {
       p.tip_mm[static_cast<int>(Finger::kThumb)] = pinch->tip_mm[0];
       p.tip_mm[static_cast<int>(Finger::kIndex)] = pinch->tip_mm[1];

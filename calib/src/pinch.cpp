@@ -103,20 +103,10 @@ std::vector<PhaseSpan> detect_contacts(const CalibRecording& r, const HandModel&
       held[i] = !skip[begin + i] && v[i].norm() < options.max_distance_mm &&
                 speed < options.max_speed_mm_s;
     }
-    std::size_t n = 0;
-    while (n < N) {
-      if (!held[n]) {
-        ++n;
-        continue;
-      }
-      std::size_t e = n;
-      while (e < N && held[e]) ++e;
-      if (e - n >= min_n + 2 * trim) {
-        out.push_back({"contact", begin + n + trim, begin + e - trim});
-        std::fill(skip.begin() + static_cast<std::ptrdiff_t>(begin + n),
-                  skip.begin() + static_cast<std::ptrdiff_t>(begin + e), 1);
-      }
-      n = e;
+    for (auto [b, e] : mask_runs(held, min_n + 2 * trim)) {
+      out.push_back({"contact", begin + b + trim, begin + e - trim});
+      std::fill(skip.begin() + static_cast<std::ptrdiff_t>(begin + b),
+                skip.begin() + static_cast<std::ptrdiff_t>(begin + e), 1);
     }
   }
   return out;

@@ -17,6 +17,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "handkin/io/imu_sample.h"
@@ -124,6 +125,13 @@ CalibRecording load_recording(const std::filesystem::path& dir, const DataOption
 /// scale puts |acc| at rest 0.5 m/s² off g still rests); a lapse of at most max_rest_gap_s (a
 /// noise spike) does not split a rest.
 std::vector<PhaseSpan> detect_rest(const CalibRecording& rec, const DataOptions& options);
+
+/// Masks over the grid (1: the instant has the property), as the detections use them:
+/// close_gaps sets every run of zeros of at most max_gap samples that lies between ones (not at
+/// the ends); mask_runs gives the runs of ones of at least min_len samples, as [begin, end).
+void close_gaps(std::vector<char>& mask, std::size_t max_gap);
+std::vector<std::pair<std::size_t, std::size_t>> mask_runs(const std::vector<char>& mask,
+                                                           std::size_t min_len);
 
 /// Flexion detection on a built grid whose phases are labelled (rests found): the spans, labelled
 /// "flex", of the motion in which the long fingers flex and extend together, as in the
