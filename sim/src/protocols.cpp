@@ -215,9 +215,10 @@ void rest_flat(Ctx& x, Timeline& tl, double move_s, double duration) {
 // --- the protocols -------------------------------------------------------------------------
 
 void calibration(Ctx& x, Timeline& tl, const std::optional<double>& duration) {
-  // Natural: 6 flex cycles, 3 spreads, 5 fast flexions, 4 s of thumb circles, 3 pinches (46 s).
-  // A given duration scales the numbers (at least one of each), keeping the flat 6 s.
-  const double fixed_s = 12.8, natural_var_s = 33.6;
+  // Natural: 6 flex cycles, 3 spreads, 5 fast flexions, 4 s of thumb circles, 3 pinches, a 5 s
+  // hand shake (51 s). A given duration scales the numbers (at least one of each), keeping the
+  // flat 6 s and the shake.
+  const double shake_s = 5.0, fixed_s = 12.8 + shake_s, natural_var_s = 33.6;
   const double scale = duration ? std::clamp((*duration - fixed_s) / natural_var_s, 0.0, 1e6) : 1.0;
   auto count = [&](int natural) {
     return std::max(1, static_cast<int>(std::lround(natural * scale)));
@@ -280,6 +281,18 @@ void calibration(Ctx& x, Timeline& tl, const std::optional<double>& duration) {
     tl.hold(thumb_s);
   }
   for (int i = 0; i < n_pinch; ++i) pinch_cycle(x, tl, 0.7, 1.0, 0.6, 0.3);
+  {
+    // Hand shake: the forearm turning (roll about H's y) and then the wrist flexing (pitch about
+    // H's z, about a wrist 60 mm proximal of the hand IMU), each about 2 Hz, the fingers relaxed.
+    // It turns the hand fast (|ω| up to ≈ 5 rad/s, |ω̇| ≈ 60 rad/s²), which the root joints'
+    // lever arms need to see their centres in the hand (docs/calibration.md, "Root centres").
+    const double t0 = tl.now(), half = 0.5 * shake_s, wrist_m = 0.06;
+    const double f_hz = x.vary(2.0, 0.1), roll = x.vary(25, 0.15), pitch = x.vary(20, 0.15);
+    tl.oscillate(kHandRoll, roll * kDeg, f_hz, 0.0, t0, t0 + half, 0.4);
+    tl.oscillate(kHandPitch, pitch * kDeg, f_hz, 0.0, t0 + half, t0 + shake_s, 0.4);
+    tl.oscillate(kHandPz, -wrist_m * pitch * kDeg, f_hz, 0.0, t0 + half, t0 + shake_s, 0.4);
+    tl.hold(shake_s);
+  }
   ChannelValues end_free = tl.pose();
   set_fingers_zero(end_free);
   tl.move_to(end_free, 0.8);

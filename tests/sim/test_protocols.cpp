@@ -37,7 +37,8 @@ TEST(SimProtocols, PhasesPerProtocol) {
     EXPECT_GE(n["flat"], 1);
     EXPECT_EQ(n["flex"], 1);
     EXPECT_EQ(n["free"], 1);
-    EXPECT_EQ(n["contact"], 3);  // thumb-index contacts in the free part
+    EXPECT_EQ(n["contact"], 3);                     // thumb-index contacts in the free part
+    EXPECT_LE(phases("calibration").second, 60.0);  // the calibration's ≤ 60 s (with the shake)
   }
   {
     SimOptions o;
