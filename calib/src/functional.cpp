@@ -19,6 +19,19 @@ namespace {
 constexpr std::size_t kMinHingeSamples = 30;
 constexpr std::size_t kMinLeverSamples = 30;
 
+/// RMS over the root joints' lever samples of the hand side's |Γ_H| (Frobenius norm, s⁻²): how
+/// fast the hand turned where the root joints' lever arms look at it.
+double root_lever_gamma_rms(const std::array<JointSamples, kNumJoints>& js) {
+  double ss = 0.0;
+  std::size_t n = 0;
+  for (int i = 0; i < kNumJoints; i += kSegmentsPerFinger)
+    for (const LeverSample& l : js[i].lever) {
+      ss += l.G_p.squaredNorm();
+      ++n;
+    }
+  return n > 0 ? std::sqrt(ss / n) : 0.0;
+}
+
 SensorId parent_sensor(Finger f, int k) { return k == 0 ? kHandSensor : sensor_id(f, k - 1); }
 
 /// Nominal board height over the joint axis (mm), as anthropometric_model() places it.
@@ -81,6 +94,9 @@ struct Refinement {
   const FitOptions& o;
   const Sigmas& sig;
   std::array<Vec3d, kNumSensors> flat_acc;  ///< mean specific force over the flat pose
+  /// The root joints' lever arms carry the accelerometer offsets of both IMUs, the hand's
+  /// included (acc_bias_full_model, or the hand turned fast enough: root_offset_min_gamma_s2).
+  bool root_offsets;
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints],
       universal_ids[kNumJoints];
@@ -95,8 +111,13 @@ struct Refinement {
 
   Refinement(FunctionalParams& params, const std::array<JointSamples, kNumJoints>& samples,
              const FitOptions& options, const Sigmas& sigmas,
-             const std::array<Vec3d, kNumSensors>& flat)
-      : p(params), js(samples), o(options), sig(sigmas), flat_acc(flat) {
+             const std::array<Vec3d, kNumSensors>& flat, bool root_lever_offsets)
+      : p(params),
+        js(samples),
+        o(options),
+        sig(sigmas),
+        flat_acc(flat),
+        root_offsets(root_lever_offsets) {
     build();
   }
 
@@ -129,7 +150,7 @@ struct Refinement {
           FlatUpCost::Create(flat_acc[s], o.flat_sigma_rad), nullptr, p.x[s].data(),
           o.acc_bias_full_model ? p.acc_bias[s].data() : zero_bias[0].data());
       // In the nuisance mode no residual sees the hand's offset: held at 0.
-      if (o.acc_bias_sigma_m_s2 > 0 && (o.acc_bias_full_model || s != kHandSensor))
+      if (o.acc_bias_sigma_m_s2 > 0 && (root_offsets || s != kHandSensor))
         problem.AddResidualBlock(AccBiasPrior::Create(o.acc_bias_sigma_m_s2), nullptr,
                                  p.acc_bias[s].data());
       else
@@ -207,7 +228,7 @@ struct Refinement {
         }
         // Nuisance mode: the root joints' lever arms go without the offsets (their hand side
         // turns too slowly to tell an offset from the root centre).
-        const bool root_no_bias = k == 0 && !o.acc_bias_full_model;
+        const bool root_no_bias = k == 0 && !root_offsets;
         for (const LeverSample& l : J.lever)
           lever_ids[i].push_back(problem.AddResidualBlock(
               LeverArmCost::Create(l.a_p, l.G_p, l.a_c, l.G_c, sig.lever[i]),
@@ -423,7 +444,7 @@ Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const dou
       }
     }
     if (ref.lever_ids[i].size() == J.lever.size()) {
-      const bool none = root && !o.acc_bias_full_model;
+      const bool none = root && !ref.root_offsets;
       const Vec3d bp = none ? Vec3d::Zero() : p.acc_bias[par];
       const Vec3d bc = none ? Vec3d::Zero() : p.acc_bias[ch];
       const double sl = ref.sig.lever[i];
@@ -699,6 +720,12 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       }
     }
   }
+  // The hand's accelerometer offset against the root centres: separable only where the hand
+  // turned fast (docs/calibration.md, "Root centres").
+  const double gamma_rms = root_lever_gamma_rms(js);
+  const bool root_offsets =
+      o.acc_bias_full_model || (o.acc_bias_sigma_m_s2 > 0 && o.root_offset_min_gamma_s2 >= 0 &&
+                                gamma_rms >= o.root_offset_min_gamma_s2);
   Sigmas sig;
   sig.hinge.fill(o.hinge_sigma_rad_s);
   sig.lever.fill(o.lever_sigma_m_s2);
@@ -732,7 +759,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     for (int pass = 0; pass < 2; ++pass) {
       for (int i = 0; i < kNumJoints; ++i)
         if (!js[i].relative.empty()) set_flexion_angles(js[i].relative, p, i);
-      Refinement ref(p, js, o, sig, flat);
+      Refinement ref(p, js, o, sig, flat, root_offsets);
       ceres::Solve(so, &ref.problem, &summary);
       // Measured residual spread per joint.
       for (int i = 0; i < kNumJoints; ++i) {
@@ -756,7 +783,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
             eh.push_back(h.w_p.cross(p.j_p[i]).norm() - h.w_c.cross(p.j_c[i]).norm());
         }
         {
-          const bool none = i % 3 == 0 && !o.acc_bias_full_model;
+          const bool none = i % 3 == 0 && !root_offsets;
           const Vec3d bp = none ? Vec3d::Zero() : p.acc_bias[js[i].parent];
           const Vec3d bc = none ? Vec3d::Zero() : p.acc_bias[js[i].child];
           for (const LeverSample& l : js[i].lever)
@@ -1099,7 +1126,8 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
                fmt(total[1], 3) + ", " + fmt(total[2], 3) + "] m/s^2";
       if (!o.acc_bias_full_model) {
         // One verdict for all IMUs below: the offsets are not model parameters.
-        if (s != kHandSensor) nuisance_sd_max = std::max(nuisance_sd_max, sd.maxCoeff());
+        if (s != kHandSensor || root_offsets)
+          nuisance_sd_max = std::max(nuisance_sd_max, sd.maxCoeff());
         continue;
       }
       model.intrinsics[s].acc_bias_m_s2 = p.acc_bias[s];
@@ -1126,15 +1154,23 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         verdict(path, Verdict::kIdentified, sds);
     }
     if (!o.acc_bias_full_model)
-      verdict("intrinsics.acc_bias_m_s2", Verdict::kNotExcited,
-              "not written: fitted only as an offset per finger IMU in the finger joints' lever "
-              "arms (sd up to " +
-                  (have_cov ? fmt(nuisance_sd_max, 3) + " m/s^2" : std::string("unknown")) +
-                  ", prior " + fmt(o.acc_bias_sigma_m_s2, 3) +
-                  " m/s^2), which their norms cannot tell from the accelerometers' scale and "
-                  "misalignment errors; the hand IMU's is not fitted (the hand turns too slowly "
-                  "to tell it from the root centres). FitOptions::acc_bias_full_model fits the "
-                  "biases themselves");
+      verdict(
+          "intrinsics.acc_bias_m_s2", Verdict::kNotExcited,
+          "not written: fitted only as an offset per IMU in the joints' lever arms (sd up "
+          "to " +
+              (have_cov ? fmt(nuisance_sd_max, 3) + " m/s^2" : std::string("unknown")) +
+              ", prior " + fmt(o.acc_bias_sigma_m_s2, 3) +
+              " m/s^2), which their norms cannot tell from the accelerometers' scale and "
+              "misalignment errors; " +
+              (root_offsets
+                   ? "the hand IMU's too (the hand turned fast enough: RMS |Gamma_H| " +
+                         fmt(gamma_rms, 1) + " s^-2)"
+                   : "the hand IMU's is not fitted and the root joints' lever arms go "
+                     "without offsets (the hand turned too slowly to tell them from the "
+                     "root centres: RMS |Gamma_H| " +
+                         fmt(gamma_rms, 1) + " s^-2, below " + fmt(o.root_offset_min_gamma_s2, 1) +
+                         "; a hand shake in the calibration gives it)") +
+              ". FitOptions::acc_bias_full_model fits the biases themselves");
   }
   if (have_cov) model.uncertainty = unc;
   model.fit = report;

@@ -3,12 +3,14 @@
 // excited" verdicts instead of a silently poor fit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/functional.h"
 #include "handkin/calib/steps.h"
+#include "simulated.h"
 #include "synthetic.h"
 
 namespace handkin::calib {
@@ -359,6 +361,64 @@ TEST(Verdicts, StaticHandLeavesRootCentresToThePrior) {
   const ParameterVerdict* v = find_verdict(m, "fingers.index.root_centre_mm");
   ASSERT_NE(v, nullptr);
   EXPECT_NE(v->verdict, Verdict::kIdentified) << v->reason;
+}
+
+/// The RMS |Γ_H| (s⁻²) the accelerometer-offset verdict reports, or -1.
+double reported_gamma_rms(const HandModel& m) {
+  const ParameterVerdict* v = find_verdict(m, "intrinsics.acc_bias_m_s2");
+  if (v == nullptr) return -1.0;
+  const auto at = v->reason.find("RMS |Gamma_H| ");
+  return at == std::string::npos ? -1.0 : std::atof(v->reason.c_str() + at + 14);
+}
+
+TEST(RootCentres, ASlowlyTurningHandGetsNoHandOffset) {
+  // The synthetic recording's hand turns at 0.2-0.4 Hz: too slowly for the root lever arms to
+  // tell the hand accelerometer's offset from the root centres, so none is fitted and the
+  // verdict says why.
+  SyntheticOptions o;
+  o.fingers = 0b00110;
+  const HandModel truth = testing::synthetic_truth(o);
+  const HandModel m = fit({testing::synthetic_recording(truth, o)}, FitOptions{});
+  const ParameterVerdict* v = find_verdict(m, "intrinsics.acc_bias_m_s2");
+  ASSERT_NE(v, nullptr);
+  EXPECT_NE(v->reason.find("turned too slowly"), std::string::npos) << v->reason;
+  const double gamma = reported_gamma_rms(m);
+  EXPECT_GT(gamma, 0.0) << v->reason;
+  EXPECT_LT(gamma, FitOptions{}.root_offset_min_gamma_s2) << v->reason;
+}
+
+TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
+  // SPEC §7's calibration as simulated (sensor errors, non-ideal joints) ends its free part
+  // with a hand shake: the root joints' lever arms then see the root centres along and across
+  // the hand far better than the regression prior knows them (seed 2: sd 1.3-2.3 mm against
+  // 3.4-7.6), carry the hand IMU's offset too, and the errors lie within 3 reported sd. (Without
+  // the shake every sd stays at 0.9 of the prior or more, test
+  // Covariance.SystematicSensorErrorsAreInTheReportedSd.)
+  const testing::SimulatedCalibration c =
+      testing::simulated_calibration(2, [](const io::Phase&) { return false; });
+  const HandModel m = fit({c.labelled}, FitOptions{});
+  ASSERT_TRUE(m.fit && m.uncertainty);
+  const double gamma = reported_gamma_rms(m);
+  EXPECT_GT(gamma, FitOptions{}.root_offset_min_gamma_s2);
+  EXPECT_NE(find_verdict(m, "intrinsics.acc_bias_m_s2")->reason.find("the hand IMU's too"),
+            std::string::npos);
+  for (Finger f : kAllFingers) {
+    const Vec3d err = m.finger(f).root_centre_mm - c.sim.truth.finger(f).root_centre_mm;
+    const Vec3d sd = *m.uncertainty->fingers[static_cast<int>(f)]->root_centre_mm;
+    const Vec3d prior = root_centre_sd_mm(f, FitOptions{}.prior_dims);
+    std::printf(
+        "%s root centre error [%.2f %.2f %.2f] mm, sd [%.2f %.2f %.2f], prior sd "
+        "[%.2f %.2f %.2f]\n",
+        finger_name(f).data(), err[0], err[1], err[2], sd[0], sd[1], sd[2], prior[0], prior[1],
+        prior[2]);
+    for (int i = 0; i < 3; ++i) {
+      if (f == Finger::kMiddle && i == 2) continue;  // 0 by H's definition
+      EXPECT_LT(std::abs(err[i]), 3.0 * sd[i]) << finger_name(f) << " axis " << i;
+      // Along the hand (y) and across it (z); the dorsal x's prior is narrow (2 mm) already.
+      if (i > 0) EXPECT_LT(sd[i], 0.6 * prior[i]) << finger_name(f) << " axis " << i;
+    }
+  }
+  std::printf("RMS |Gamma_H| %.1f s^-2\n", gamma);
 }
 
 TEST(Paper, FlatAxisExactAndGeometryFromTheRegression) {

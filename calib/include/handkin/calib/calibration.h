@@ -69,6 +69,14 @@ struct FitOptions {
   /// only the lever arms between two finger IMUs, as a nuisance parameter that absorbs those
   /// errors, and is not written (measured: docs/calibration.md, accuracy study).
   bool acc_bias_full_model = false;
+  /// In the nuisance mode (acc_bias_full_model false), the root joints' lever arms carry the
+  /// offsets too, the hand IMU's included (one, seen by every root joint), when the hand turned
+  /// fast enough to tell that offset from the root centres: the RMS over the root joints' lever
+  /// samples of |Γ_H| (Frobenius norm of [ω]×² + [ω̇]× of the hand IMU, s⁻²) at least this. The
+  /// simulated calibration's hand shake gives 19-46 s⁻² (seeds 1-5), a hand that only tilts
+  /// about 3, mostly the differentiated gyroscope's noise (a hand offset then drags the root
+  /// centres by 5-20 mm: docs/calibration.md, "Root centres"). A negative value: never.
+  double root_offset_min_gamma_s2 = 10.0;
   /// Lever-arm residual (LeverArmCost), m/s².
   double lever_sigma_m_s2 = 0.2;
   /// IMU origin off the plane of its hinge, mm (AxisOffsetPrior; MountingPrior's z).
