@@ -8,8 +8,8 @@
 // --neutral-sigma-deg A,B,C: FitOptions::neutral_sigma_deg (thumb CMC, MCP, the other joints).
 // --no-pinch-roots: FitOptions::pinch_root_centres = false (the pinch fits the fingertip lengths
 // alone).
-// --root-offset-min-gamma G: FitOptions::root_offset_min_gamma_s2 (0: the root joints' lever
-// arms always carry the offsets, the hand's included; negative: never).
+// --full-bias-min-gamma G: FitOptions::full_bias_min_gamma_s2 (0: the full bias model whenever
+// the offsets are fitted; negative: never, the nuisance mode unless --acc-bias-full).
 // --max-samples N: FitOptions::max_samples_per_joint.
 // --tissue-drift-sigma S: FitOptions::tissue_drift_sigma (0: the tissue drift is not fitted).
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
@@ -305,7 +305,7 @@ int main(int argc, char** argv) {
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
   std::array<double, 3> neutral_sigma = calib::FitOptions{}.neutral_sigma_deg;
   bool pinch_roots = calib::FitOptions{}.pinch_root_centres;
-  double root_gamma = calib::FitOptions{}.root_offset_min_gamma_s2;
+  double root_gamma = calib::FitOptions{}.full_bias_min_gamma_s2;
   bool no_phases = false, no_contacts = false;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
@@ -333,7 +333,7 @@ int main(int argc, char** argv) {
       no_phases = true;
     } else if (std::strcmp(argv[i], "--no-contacts") == 0) {
       no_contacts = true;
-    } else if (std::strcmp(argv[i], "--root-offset-min-gamma") == 0 && i + 1 < argc) {
+    } else if (std::strcmp(argv[i], "--full-bias-min-gamma") == 0 && i + 1 < argc) {
       root_gamma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--no-pinch-roots") == 0) {
       pinch_roots = false;
@@ -418,7 +418,7 @@ int main(int argc, char** argv) {
       fo.acc_bias_full_model = acc_bias_full;
       fo.neutral_sigma_deg = neutral_sigma;
       fo.pinch_root_centres = pinch_roots;
-      fo.root_offset_min_gamma_s2 = root_gamma;
+      fo.full_bias_min_gamma_s2 = root_gamma;
       fo.max_samples_per_joint = max_samples;
       fo.tissue_drift_sigma = tissue_drift_sigma;
       fo.systematic_in_covariance = systematic;

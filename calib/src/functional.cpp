@@ -94,9 +94,10 @@ struct Refinement {
   const FitOptions& o;
   const Sigmas& sig;
   std::array<Vec3d, kNumSensors> flat_acc;  ///< mean specific force over the flat pose
-  /// The root joints' lever arms carry the accelerometer offsets of both IMUs, the hand's
-  /// included (acc_bias_full_model, or the hand turned fast enough: root_offset_min_gamma_s2).
-  bool root_offsets;
+  /// The accelerometer offsets are the accelerometers' biases everywhere: the flat pose and
+  /// every lever arm, the root joints' with the hand IMU's (acc_bias_full_model, or the hand
+  /// turned fast enough: full_bias_min_gamma_s2). Else the nuisance mode.
+  bool full_bias;
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> hinge_ids[kNumJoints], lever_ids[kNumJoints],
       universal_ids[kNumJoints];
@@ -111,13 +112,13 @@ struct Refinement {
 
   Refinement(FunctionalParams& params, const std::array<JointSamples, kNumJoints>& samples,
              const FitOptions& options, const Sigmas& sigmas,
-             const std::array<Vec3d, kNumSensors>& flat, bool root_lever_offsets)
+             const std::array<Vec3d, kNumSensors>& flat, bool full_bias_model)
       : p(params),
         js(samples),
         o(options),
         sig(sigmas),
         flat_acc(flat),
-        root_offsets(root_lever_offsets) {
+        full_bias(full_bias_model) {
     build();
   }
 
@@ -148,9 +149,9 @@ struct Refinement {
       // the full model).
       flat_ids[s] = problem.AddResidualBlock(
           FlatUpCost::Create(flat_acc[s], o.flat_sigma_rad), nullptr, p.x[s].data(),
-          o.acc_bias_full_model ? p.acc_bias[s].data() : zero_bias[0].data());
+          full_bias ? p.acc_bias[s].data() : zero_bias[0].data());
       // In the nuisance mode no residual sees the hand's offset: held at 0.
-      if (o.acc_bias_sigma_m_s2 > 0 && (root_offsets || s != kHandSensor))
+      if (o.acc_bias_sigma_m_s2 > 0 && (full_bias || s != kHandSensor))
         problem.AddResidualBlock(AccBiasPrior::Create(o.acc_bias_sigma_m_s2), nullptr,
                                  p.acc_bias[s].data());
       else
@@ -228,7 +229,7 @@ struct Refinement {
         }
         // Nuisance mode: the root joints' lever arms go without the offsets (their hand side
         // turns too slowly to tell an offset from the root centre).
-        const bool root_no_bias = k == 0 && !root_offsets;
+        const bool root_no_bias = k == 0 && !full_bias;
         for (const LeverSample& l : J.lever)
           lever_ids[i].push_back(problem.AddResidualBlock(
               LeverArmCost::Create(l.a_p, l.G_p, l.a_c, l.G_c, sig.lever[i]),
@@ -401,11 +402,11 @@ Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const dou
   };
   const Eigen::Matrix<double, 9, 1> acc_e = e_scale(o.acc_scale_sd, o.acc_misalignment_sd_rad);
   const Eigen::Matrix<double, 9, 1> gyr_e = e_scale(o.gyr_scale_sd, o.gyr_misalignment_sd_rad);
-  const bool bias_unmodelled = !o.acc_bias_full_model && o.acc_bias_sigma_m_s2 > 0;
+  const bool bias_unmodelled = !ref.full_bias && o.acc_bias_sigma_m_s2 > 0;
   const double cauchy2 = o.robust_scale_sigma * o.robust_scale_sigma;
   for (SensorId s = 0; s < kNumSensors; ++s) {
     if (!in_problem(p, s) || ref.flat_ids[s] == nullptr) continue;
-    const Vec3d b = o.acc_bias_full_model ? p.acc_bias[s] : Vec3d::Zero();
+    const Vec3d b = ref.full_bias ? p.acc_bias[s] : Vec3d::Zero();
     const Vec3d a = ref.flat_acc[s] - b;
     const Vec3d u = a.normalized();
     const Mat3d A = -(Mat3d::Identity() - u * u.transpose()) / (a.norm() * o.flat_sigma_rad);
@@ -444,7 +445,7 @@ Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const dou
       }
     }
     if (ref.lever_ids[i].size() == J.lever.size()) {
-      const bool none = root && !ref.root_offsets;
+      const bool none = root && !ref.full_bias;
       const Vec3d bp = none ? Vec3d::Zero() : p.acc_bias[par];
       const Vec3d bc = none ? Vec3d::Zero() : p.acc_bias[ch];
       const double sl = ref.sig.lever[i];
@@ -720,12 +721,12 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       }
     }
   }
-  // The hand's accelerometer offset against the root centres: separable only where the hand
-  // turned fast (docs/calibration.md, "Root centres").
+  // The hand's accelerometer bias against the root centres: separable only where the hand
+  // turned fast (docs/calibration.md, "Root centres: the hand shake").
   const double gamma_rms = root_lever_gamma_rms(js);
-  const bool root_offsets =
-      o.acc_bias_full_model || (o.acc_bias_sigma_m_s2 > 0 && o.root_offset_min_gamma_s2 >= 0 &&
-                                gamma_rms >= o.root_offset_min_gamma_s2);
+  const bool full_bias =
+      o.acc_bias_full_model || (o.acc_bias_sigma_m_s2 > 0 && o.full_bias_min_gamma_s2 >= 0 &&
+                                gamma_rms >= o.full_bias_min_gamma_s2);
   Sigmas sig;
   sig.hinge.fill(o.hinge_sigma_rad_s);
   sig.lever.fill(o.lever_sigma_m_s2);
@@ -759,7 +760,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     for (int pass = 0; pass < 2; ++pass) {
       for (int i = 0; i < kNumJoints; ++i)
         if (!js[i].relative.empty()) set_flexion_angles(js[i].relative, p, i);
-      Refinement ref(p, js, o, sig, flat, root_offsets);
+      Refinement ref(p, js, o, sig, flat, full_bias);
       ceres::Solve(so, &ref.problem, &summary);
       // Measured residual spread per joint.
       for (int i = 0; i < kNumJoints; ++i) {
@@ -783,7 +784,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
             eh.push_back(h.w_p.cross(p.j_p[i]).norm() - h.w_c.cross(p.j_c[i]).norm());
         }
         {
-          const bool none = i % 3 == 0 && !root_offsets;
+          const bool none = i % 3 == 0 && !full_bias;
           const Vec3d bp = none ? Vec3d::Zero() : p.acc_bias[js[i].parent];
           const Vec3d bc = none ? Vec3d::Zero() : p.acc_bias[js[i].child];
           for (const LeverSample& l : js[i].lever)
@@ -1107,7 +1108,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     }
     if (have_cov) unc.fingers[fi] = fu;
   }
-  // Accelerometer biases: written where fitted as such (acc_bias_full_model), with their sd in the
+  // Accelerometer biases: written where fitted as such (full_bias), with their sd in the
   // uncertainty block (intrinsics.<sensor>.acc_bias_m_s2) and in the verdict.
   if (o.refine && o.acc_bias_sigma_m_s2 > 0) {
     double nuisance_sd_max = 0.0;
@@ -1124,10 +1125,9 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       if (have_cov && o.systematic_in_covariance)
         sds += "; with the unmodelled sensor errors [" + fmt(total[0], 3) + ", " +
                fmt(total[1], 3) + ", " + fmt(total[2], 3) + "] m/s^2";
-      if (!o.acc_bias_full_model) {
+      if (!full_bias) {
         // One verdict for all IMUs below: the offsets are not model parameters.
-        if (s != kHandSensor || root_offsets)
-          nuisance_sd_max = std::max(nuisance_sd_max, sd.maxCoeff());
+        if (s != kHandSensor) nuisance_sd_max = std::max(nuisance_sd_max, sd.maxCoeff());
         continue;
       }
       model.intrinsics[s].acc_bias_m_s2 = p.acc_bias[s];
@@ -1153,24 +1153,29 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       else
         verdict(path, Verdict::kIdentified, sds);
     }
-    if (!o.acc_bias_full_model)
-      verdict(
-          "intrinsics.acc_bias_m_s2", Verdict::kNotExcited,
-          "not written: fitted only as an offset per IMU in the joints' lever arms (sd up "
-          "to " +
-              (have_cov ? fmt(nuisance_sd_max, 3) + " m/s^2" : std::string("unknown")) +
-              ", prior " + fmt(o.acc_bias_sigma_m_s2, 3) +
-              " m/s^2), which their norms cannot tell from the accelerometers' scale and "
-              "misalignment errors; " +
-              (root_offsets
-                   ? "the hand IMU's too (the hand turned fast enough: RMS |Gamma_H| " +
-                         fmt(gamma_rms, 1) + " s^-2)"
-                   : "the hand IMU's is not fitted and the root joints' lever arms go "
-                     "without offsets (the hand turned too slowly to tell them from the "
-                     "root centres: RMS |Gamma_H| " +
-                         fmt(gamma_rms, 1) + " s^-2, below " + fmt(o.root_offset_min_gamma_s2, 1) +
-                         "; a hand shake in the calibration gives it)") +
-              ". FitOptions::acc_bias_full_model fits the biases themselves");
+    if (!full_bias)
+      verdict("intrinsics.acc_bias_m_s2", Verdict::kNotExcited,
+              "not written: fitted only as an offset per finger IMU in the finger joints' lever "
+              "arms (sd up to " +
+                  (have_cov ? fmt(nuisance_sd_max, 3) + " m/s^2" : std::string("unknown")) +
+                  ", prior " + fmt(o.acc_bias_sigma_m_s2, 3) +
+                  " m/s^2), which their norms cannot tell from the accelerometers' scale and "
+                  "misalignment errors; the hand IMU's is not fitted: the hand turned too "
+                  "slowly to tell it from the root centres (RMS |Gamma_H| " +
+                  fmt(gamma_rms, 1) + " s^-2, " +
+                  (o.full_bias_min_gamma_s2 >= 0
+                       ? "below " + fmt(o.full_bias_min_gamma_s2, 1) +
+                             "; a hand shake in the calibration gives it"
+                       : std::string("FitOptions::full_bias_min_gamma_s2 < 0: never")) +
+                  "). FitOptions::acc_bias_full_model fits the biases regardless");
+    else
+      verdict("intrinsics.acc_bias_m_s2", Verdict::kIdentified,
+              std::string(o.acc_bias_full_model
+                              ? "the biases fitted as such (FitOptions::acc_bias_full_model)"
+                              : "the biases fitted as such, the hand turned fast enough to tell "
+                                "the hand IMU's from the root centres (RMS |Gamma_H| " +
+                                    fmt(gamma_rms, 1) + " s^-2)") +
+                  "; each IMU's verdict under intrinsics.<sensor>.acc_bias_m_s2");
   }
   if (have_cov) model.uncertainty = unc;
   model.fit = report;

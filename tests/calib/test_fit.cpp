@@ -373,8 +373,8 @@ double reported_gamma_rms(const HandModel& m) {
 
 TEST(RootCentres, ASlowlyTurningHandGetsNoHandOffset) {
   // The synthetic recording's hand turns at 0.2-0.4 Hz: too slowly for the root lever arms to
-  // tell the hand accelerometer's offset from the root centres, so none is fitted and the
-  // verdict says why.
+  // tell the hand accelerometer's bias from the root centres, so the nuisance mode is kept (no
+  // hand offset, no bias written) and the verdict says why.
   SyntheticOptions o;
   o.fingers = 0b00110;
   const HandModel truth = testing::synthetic_truth(o);
@@ -384,14 +384,17 @@ TEST(RootCentres, ASlowlyTurningHandGetsNoHandOffset) {
   EXPECT_NE(v->reason.find("turned too slowly"), std::string::npos) << v->reason;
   const double gamma = reported_gamma_rms(m);
   EXPECT_GT(gamma, 0.0) << v->reason;
-  EXPECT_LT(gamma, FitOptions{}.root_offset_min_gamma_s2) << v->reason;
+  EXPECT_LT(gamma, FitOptions{}.full_bias_min_gamma_s2) << v->reason;
+  EXPECT_EQ(v->verdict, Verdict::kNotExcited);
+  for (const auto& [s, in] : m.intrinsics) EXPECT_FALSE(in.acc_bias_m_s2) << sensor_name(s);
 }
 
 TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
   // SPEC §7's calibration as simulated (sensor errors, non-ideal joints) ends its free part
   // with a hand shake: the root joints' lever arms then see the root centres along and across
   // the hand far better than the regression prior knows them (seed 2: sd 1.3-2.3 mm against
-  // 3.4-7.6), carry the hand IMU's offset too, and the errors lie within 3 reported sd. (Without
+  // 3.4-7.6), the fit takes the accelerometer offsets for the biases (the hand's included) and
+  // writes them, and the errors lie within 3 reported sd. (Without
   // the shake every sd stays at 0.9 of the prior or more, test
   // Covariance.SystematicSensorErrorsAreInTheReportedSd.)
   const testing::SimulatedCalibration c =
@@ -399,9 +402,26 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
   const HandModel m = fit({c.labelled}, FitOptions{});
   ASSERT_TRUE(m.fit && m.uncertainty);
   const double gamma = reported_gamma_rms(m);
-  EXPECT_GT(gamma, FitOptions{}.root_offset_min_gamma_s2);
-  EXPECT_NE(find_verdict(m, "intrinsics.acc_bias_m_s2")->reason.find("the hand IMU's too"),
-            std::string::npos);
+  EXPECT_GT(gamma, FitOptions{}.full_bias_min_gamma_s2);
+  const ParameterVerdict* v = find_verdict(m, "intrinsics.acc_bias_m_s2");
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->verdict, Verdict::kIdentified) << v->reason;
+  EXPECT_NE(v->reason.find("turned fast enough"), std::string::npos) << v->reason;
+  // The biases are then written, and nearer the truth than none (the fit's own figure: 0.118
+  // against 0.159 m/s² per IMU over seeds 1-15).
+  std::vector<double> fitted, uncorrected;
+  for (const auto& [s, in] : m.intrinsics) {
+    if (!in.acc_bias_m_s2) continue;
+    const Vec3d truth_b = c.sim.truth.intrinsics.at(s).acc_bias_m_s2.value_or(Vec3d::Zero());
+    fitted.push_back((*in.acc_bias_m_s2 - truth_b).norm());
+    uncorrected.push_back(truth_b.norm());
+  }
+  ASSERT_EQ(fitted.size(), 16u);
+  std::sort(fitted.begin(), fitted.end());
+  std::sort(uncorrected.begin(), uncorrected.end());
+  std::printf("accelerometer bias error median %.3f m/s^2, uncorrected %.3f\n", fitted[8],
+              uncorrected[8]);
+  EXPECT_LT(fitted[8], uncorrected[8]);
   for (Finger f : kAllFingers) {
     const Vec3d err = m.finger(f).root_centre_mm - c.sim.truth.finger(f).root_centre_mm;
     const Vec3d sd = *m.uncertainty->fingers[static_cast<int>(f)]->root_centre_mm;
@@ -415,7 +435,9 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
       if (f == Finger::kMiddle && i == 2) continue;  // 0 by H's definition
       EXPECT_LT(std::abs(err[i]), 3.0 * sd[i]) << finger_name(f) << " axis " << i;
       // Along the hand (y) and across it (z); the dorsal x's prior is narrow (2 mm) already.
-      if (i > 0) EXPECT_LT(sd[i], 0.6 * prior[i]) << finger_name(f) << " axis " << i;
+      if (i > 0) {
+        EXPECT_LT(sd[i], 0.6 * prior[i]) << finger_name(f) << " axis " << i;
+      }
     }
   }
   std::printf("RMS |Gamma_H| %.1f s^-2\n", gamma);

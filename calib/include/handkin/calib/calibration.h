@@ -64,19 +64,20 @@ struct FitOptions {
   double acc_bias_sigma_m_s2 = 0.1;
   /// true: the bias is the accelerometer's (a - b everywhere: the flat pose and every lever arm)
   /// and is written to the model's intrinsics (exact for accelerometers whose only error is a
-  /// bias). false (default): the norm form of the lever arm cannot tell a bias from the scale
-  /// and misalignment errors of the same size (1 %, 0.5° of g ≈ 0.1 m/s²), so the offset enters
-  /// only the lever arms between two finger IMUs, as a nuisance parameter that absorbs those
-  /// errors, and is not written (measured: docs/calibration.md, accuracy study).
+  /// bias). false (default): so only where the hand turned fast (full_bias_min_gamma_s2);
+  /// elsewhere the nuisance mode: the norm form of the lever arm cannot tell a bias from the
+  /// scale and misalignment errors of the same size (1 %, 0.5° of g ≈ 0.1 m/s²) while the hand
+  /// turns slowly, so the offset enters only the lever arms between two finger IMUs, as a
+  /// nuisance parameter that absorbs those errors, and is not written (measured:
+  /// docs/calibration.md, accuracy study).
   bool acc_bias_full_model = false;
-  /// In the nuisance mode (acc_bias_full_model false), the root joints' lever arms carry the
-  /// offsets too, the hand IMU's included (one, seen by every root joint), when the hand turned
-  /// fast enough to tell that offset from the root centres: the RMS over the root joints' lever
-  /// samples of |Γ_H| (Frobenius norm of [ω]×² + [ω̇]× of the hand IMU, s⁻²) at least this. The
-  /// simulated calibration's hand shake gives 19-46 s⁻² (seeds 1-5), a hand that only tilts
-  /// about 3, mostly the differentiated gyroscope's noise (a hand offset then drags the root
-  /// centres by 5-20 mm: docs/calibration.md, "Root centres"). A negative value: never.
-  double root_offset_min_gamma_s2 = 10.0;
+  /// The full bias model is used where the hand turned fast enough to tell the hand IMU's bias
+  /// from the root centres: the RMS over the root joints' lever samples of |Γ_H| (Frobenius
+  /// norm of the hand IMU's [ω]×² + [ω̇]×, s⁻²) at least this. The simulated calibration's hand
+  /// shake gives 19-46 s⁻² (seeds 1-5), a hand that only tilts about 3, mostly the
+  /// differentiated gyroscope's noise (the full model then drags the root centres by 5-20 mm:
+  /// docs/calibration.md, "Root centres: the hand shake"). A negative value: never.
+  double full_bias_min_gamma_s2 = 10.0;
   /// Lever-arm residual (LeverArmCost), m/s².
   double lever_sigma_m_s2 = 0.2;
   /// IMU origin off the plane of its hinge, mm (AxisOffsetPrior; MountingPrior's z).
