@@ -305,7 +305,7 @@ int main(int argc, char** argv) {
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
   std::array<double, 3> neutral_sigma = calib::FitOptions{}.neutral_sigma_deg;
   bool pinch_roots = calib::FitOptions{}.pinch_root_centres;
-  double root_gamma = calib::FitOptions{}.full_bias_min_gamma_s2;
+  double full_bias_gamma = calib::FitOptions{}.full_bias_min_gamma_s2;
   bool no_phases = false, no_contacts = false;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
@@ -334,7 +334,7 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--no-contacts") == 0) {
       no_contacts = true;
     } else if (std::strcmp(argv[i], "--full-bias-min-gamma") == 0 && i + 1 < argc) {
-      root_gamma = std::atof(argv[++i]);
+      full_bias_gamma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--no-pinch-roots") == 0) {
       pinch_roots = false;
     } else if (std::strcmp(argv[i], "--neutral-sigma-deg") == 0 && i + 1 < argc) {
@@ -418,7 +418,7 @@ int main(int argc, char** argv) {
       fo.acc_bias_full_model = acc_bias_full;
       fo.neutral_sigma_deg = neutral_sigma;
       fo.pinch_root_centres = pinch_roots;
-      fo.full_bias_min_gamma_s2 = root_gamma;
+      fo.full_bias_min_gamma_s2 = full_bias_gamma;
       fo.max_samples_per_joint = max_samples;
       fo.tissue_drift_sigma = tissue_drift_sigma;
       fo.systematic_in_covariance = systematic;
