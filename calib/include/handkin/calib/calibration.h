@@ -44,7 +44,7 @@ struct FitOptions {
   /// (default): the fit is exactly as without. Else every raw gyroscope and accelerometer sample
   /// v of every recording becomes T v before anything else (apply_chip_calibration in data.h:
   /// rest biases, the grid, every fit step, the intrinsics step), the biases estimated on T·raw
-  /// (b_c: gyr_bias_rad_s, and acc_bias_m_s2 where acc_bias_full_model writes it) are written in
+  /// (b_c: gyr_bias_rad_s, and acc_bias_m_s2 where the full bias model writes it) are written in
   /// the raw frame as T⁻¹ b_c, their sd per axis as √diag(T⁻¹ diag(sd²) T⁻ᵀ) (the axes' sd
   /// taken as uncorrelated), and the matrices are written to the model's intrinsics so that
   /// `handkin run` applies them. Magnetometer intrinsics are unaffected.
@@ -60,7 +60,7 @@ struct FitOptions {
   double hinge_sigma_rad_s = 0.05;
   /// Prior sd of each IMU's accelerometer bias per axis (m/s², AccBiasPrior; the population's
   /// turn-on bias after mounting, ~10 mg). The joint refinement fits an offset per IMU
-  /// (LeverArmCost; FlatUpCost with acc_bias_full_model); 0 fits none.
+  /// (LeverArmCost; FlatUpCost in the full bias model); 0 fits none.
   double acc_bias_sigma_m_s2 = 0.1;
   /// true: the bias is the accelerometer's (a - b everywhere: the flat pose and every lever arm)
   /// and is written to the model's intrinsics (exact for accelerometers whose only error is a
@@ -139,7 +139,7 @@ struct FitOptions {
   /// per axis): of the joint under the segment, and of the joint at its distal end or, for the
   /// hand IMU, of the MCPs (the glove's figure: 1-3° over a full flexion, half for the distal
   /// joint and the hand; docs/simulator.md). The fit's hinge takes it for the joint's axis.
-  /// In the nuisance mode of the accelerometer offset (acc_bias_full_model false) the bias
+  /// In the nuisance mode of the accelerometer offset (no full bias model) the bias
   /// acc_bias_sigma_m_s2 also enters, where no offset is fitted: the flat pose (a tilt of x of
   /// acc_bias_sigma_m_s2 / g per axis) and the root joints' lever arms.
   std::array<double, 2> tissue_rotation_sd = {0.02, 0.01};
