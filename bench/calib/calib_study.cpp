@@ -12,6 +12,8 @@
 // the offsets are fitted; negative: never, the nuisance mode unless --acc-bias-full).
 // --max-samples N: FitOptions::max_samples_per_joint.
 // --tissue-drift-sigma S: FitOptions::tissue_drift_sigma (0: the tissue drift is not fitted).
+// --neighbour-tissue-sigma S: FitOptions::neighbour_tissue_sigma (0: the neighbour terms are not
+//   fitted).
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
 // --systematic-only bias|acc|gyr|tissue: that systematic term (with the bias term, which the
 // accelerometer offset's prior sets) and no other.
@@ -300,6 +302,7 @@ int main(int argc, char** argv) {
   double acc_bias_sigma = calib::FitOptions{}.acc_bias_sigma_m_s2;
   int max_samples = calib::FitOptions{}.max_samples_per_joint;
   double tissue_drift_sigma = calib::FitOptions{}.tissue_drift_sigma;
+  double neighbour_tissue_sigma = calib::FitOptions{}.neighbour_tissue_sigma;
   bool systematic = calib::FitOptions{}.systematic_in_covariance;
   bool chips_from_truth = false, nominal_centres = false;
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
@@ -323,6 +326,8 @@ int main(int argc, char** argv) {
       acc_bias_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--tissue-drift-sigma") == 0 && i + 1 < argc) {
       tissue_drift_sigma = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--neighbour-tissue-sigma") == 0 && i + 1 < argc) {
+      neighbour_tissue_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--chips-from-truth") == 0) {
       chips_from_truth = true;
     } else if (std::strcmp(argv[i], "--nominal-centres") == 0) {
@@ -421,6 +426,7 @@ int main(int argc, char** argv) {
       fo.full_bias_min_gamma_s2 = full_bias_gamma;
       fo.max_samples_per_joint = max_samples;
       fo.tissue_drift_sigma = tissue_drift_sigma;
+      fo.neighbour_tissue_sigma = neighbour_tissue_sigma;
       fo.systematic_in_covariance = systematic;
       if (chips_from_truth)
         for (const auto& [id, in] : rec.truth.intrinsics) {

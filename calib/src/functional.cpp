@@ -76,6 +76,32 @@ void set_flexion_angles(std::vector<RelativeSample>& rs, const FunctionalParams&
   }
 }
 
+/// The flexion rate of joint i at an instant (rad/s): its relative rate along j_c, from the two
+/// IMUs' rates and rotations since the flat pose (w_p, D_p the parent's, w_c, D_c the child's).
+double flexion_rate(const FunctionalParams& p, int i, const Vec3d& w_p, const Mat3d& D_p,
+                    const Vec3d& w_c, const Mat3d& D_c) {
+  const Mat3d R0 = flat_R0(p, i);
+  const Vec3d u = w_c - D_c.transpose() * (R0.transpose() * (D_p * w_p));
+  return u.dot(p.j_c[i].normalized());
+}
+
+/// The neighbouring joints' flexion rates at each relative sample of joint i (joint i + 1 from
+/// the child and its next IMU, joint i - 1 from the IMU before the parent and the parent).
+void set_neighbour_rates(std::vector<RelativeSample>& rs, const FunctionalParams& p, int i) {
+  for (RelativeSample& s : rs) {
+    s.rate_next = s.has_next ? flexion_rate(p, i + 1, s.w_c, s.D_c, s.w_n, s.D_n) : 0.0;
+    s.rate_prev =
+        s.has_prev ? flexion_rate(p, i - 1, s.w_pp, s.D_pp, s.D_p.transpose() * s.v_p, s.D_p) : 0.0;
+  }
+}
+
+/// RelativeHingeCost's u with the soft tissue's neighbour terms of joint i taken out
+/// (RelativeHingeTissueCost; the terms are 0 where not fitted).
+Vec3d relative_rate(const RelativeSample& h, const Mat3d& R0, const FunctionalParams& p, int i) {
+  const Vec3d v = h.v_p - h.rate_prev * (h.D_p * p.tissue_prev[i]);
+  return h.w_c - h.rate_next * p.tissue_next[i] - h.D_c.transpose() * (R0.transpose() * v);
+}
+
 /// Whether sensor s takes part in the functional fit (the hand, or a finger with all its IMUs).
 bool in_problem(const FunctionalParams& p, SensorId s) {
   if (!p.has_imu[s]) return false;
@@ -193,20 +219,52 @@ struct Refinement {
         } else {
           p.tissue_drift[i] = 0.0;
         }
+        // The neighbour terms where the neighbouring IMUs are in the samples (else constant 0).
+        bool any_next = false, any_prev = false;
+        for (const RelativeSample& h : J.relative) {
+          any_next = any_next || h.has_next;
+          any_prev = any_prev || h.has_prev;
+        }
+        const bool tissue = J.relative.size() >= kMinHingeSamples && !drift &&
+                            o.neighbour_tissue_sigma > 0 && (any_next || any_prev);
+        if (tissue) {
+          for (auto [t, any] :
+               {std::pair{&p.tissue_next[i], any_next}, std::pair{&p.tissue_prev[i], any_prev}}) {
+            add_block(t->data(), 3);
+            if (any) {
+              // Same form as the bias prior: r = τ / σ.
+              problem.AddResidualBlock(AccBiasPrior::Create(o.neighbour_tissue_sigma), nullptr,
+                                       t->data());
+            } else {
+              t->setZero();
+              problem.SetParameterBlockConstant(t->data());
+            }
+          }
+        } else {
+          p.tissue_next[i].setZero();
+          p.tissue_prev[i].setZero();
+        }
         if (J.relative.size() >= kMinHingeSamples) {
           relative_hinge[i] = true;
           for (const RelativeSample& h : J.relative)
             hinge_ids[i].push_back(
-                drift ? problem.AddResidualBlock(
-                            RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
-                            new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(),
-                            p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i],
-                            &p.tissue_drift[i])
-                      : problem.AddResidualBlock(RelativeHingeNoDriftCost::Create(
-                                                     h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
-                                                 new ceres::CauchyLoss(o.robust_scale_sigma),
-                                                 p.x[par].data(), p.x[ch].data(), p.j_p[i].data(),
-                                                 p.j_c[i].data(), &p.pro_per_flex[i]));
+                tissue
+                    ? problem.AddResidualBlock(
+                          RelativeHingeTissueCost::Create(h.w_c, h.v_p, h.D_p, h.D_c, h.phi,
+                                                          h.rate_next, h.rate_prev, sig.hinge[i]),
+                          new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(),
+                          p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i],
+                          p.tissue_next[i].data(), p.tissue_prev[i].data())
+                : drift ? problem.AddResidualBlock(
+                              RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
+                              new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(),
+                              p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i],
+                              &p.tissue_drift[i])
+                        : problem.AddResidualBlock(RelativeHingeNoDriftCost::Create(
+                                                       h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
+                                                   new ceres::CauchyLoss(o.robust_scale_sigma),
+                                                   p.x[par].data(), p.x[ch].data(), p.j_p[i].data(),
+                                                   p.j_c[i].data(), &p.pro_per_flex[i]));
           problem.AddResidualBlock(HingeElevationCost::Create(1e-3), nullptr, p.x[par].data(),
                                    p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(),
                                    &p.pro_per_flex[i]);
@@ -430,7 +488,7 @@ Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const dou
         const Vec3d g =
             coupled_axis<double>(p.x[ch], p.j_c[i], p.pro_per_flex[i], h.phi, p.tissue_drift[i])
                 .normalized();
-        const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
+        const Vec3d u = relative_rate(h, R0, p, i);
         const double w = 1.0 / std::sqrt(1.0 + u.cross(g).squaredNorm() / (sg * sg) / cauchy2);
         const Mat3d A_w = -w * skew(g) / sg;
         const Mat3d A_v = w * skew(g) * h.D_c.transpose() * R0.transpose() / sg;
@@ -759,8 +817,14 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     // weights against the priors and the covariance are honest.
     for (int pass = 0; pass < 2; ++pass) {
       for (int i = 0; i < kNumJoints; ++i)
-        if (!js[i].relative.empty()) set_flexion_angles(js[i].relative, p, i);
-      Refinement ref(p, js, o, sig, flat, full_bias);
+        if (!js[i].relative.empty()) {
+          set_flexion_angles(js[i].relative, p, i);
+          set_neighbour_rates(js[i].relative, p, i);
+        }
+      // The soft tissue's neighbour terms only in the second pass (from the first's solution).
+      FitOptions o_pass = o;
+      if (pass == 0) o_pass.neighbour_tissue_sigma = 0.0;
+      Refinement ref(p, js, o_pass, sig, flat, full_bias);
       ceres::Solve(so, &ref.problem, &summary);
       // Measured residual spread per joint.
       for (int i = 0; i < kNumJoints; ++i) {
@@ -774,7 +838,7 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
                                                  p.tissue_drift[i])
                                 .normalized();
             const Vec3d e1 = g.unitOrthogonal(), e2 = g.cross(e1);
-            const Vec3d u = h.w_c - h.D_c.transpose() * (R0.transpose() * h.v_p);
+            const Vec3d u = relative_rate(h, R0, p, i);
             eh.push_back(u.dot(e1));
             second.push_back(u.dot(e2));
           }

@@ -117,8 +117,14 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
   bool any_flex = false;
   for (const CalibRecording& r : recs) any_flex = any_flex || !r.spans("flex").empty();
   const bool from_motion = !any_flex && !(f == Finger::kThumb && k == 0);
+  // The neighbouring joints' IMUs (the soft tissue's neighbour terms).
+  const SensorId next = k + 1 < kSegmentsPerFinger ? sensor_id(f, k + 1) : js.child;
+  const SensorId prev = k >= 1 ? (k == 1 ? kHandSensor : sensor_id(f, k - 2)) : js.parent;
   for (const CalibRecording& r : recs) {
     if (!r.has_sensor(js.parent) || !r.has_sensor(js.child)) continue;
+    const bool tissue = options.neighbour_tissue_sigma > 0;
+    const bool has_next = tissue && next != js.child && r.has_sensor(next);
+    const bool has_prev = tissue && prev != js.parent && r.has_sensor(prev);
     std::vector<PhaseSpan> spans = r.spans("flex");
     if (from_motion)
       for (const PhaseSpan& p : r.phases)
@@ -133,14 +139,31 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
       if (p.end <= p.begin) continue;
       const std::vector<Quatd> dp = strapdown(r, js.parent, *from, p.begin, p.end);
       const std::vector<Quatd> dc = strapdown(r, js.child, *from, p.begin, p.end);
+      const std::vector<Quatd> dn =
+          has_next ? strapdown(r, next, *from, p.begin, p.end) : std::vector<Quatd>{};
+      const std::vector<Quatd> dpp =
+          has_prev ? strapdown(r, prev, *from, p.begin, p.end) : std::vector<Quatd>{};
       const SensorSeries& P = r.sensors[js.parent];
       const SensorSeries& C = r.sensors[js.child];
       for (std::size_t n = p.begin; n < p.end; ++n) {
         const double rate = std::max(P.gyr_rad_s[n].norm(), C.gyr_rad_s[n].norm());
         if (rate < options.min_motion_rad_s) continue;
-        js.relative.push_back({C.gyr_rad_s[n], dp[n - p.begin] * P.gyr_rad_s[n],
-                               dp[n - p.begin].toRotationMatrix(),
-                               dc[n - p.begin].toRotationMatrix(), 0.0});
+        RelativeSample s;
+        s.w_c = C.gyr_rad_s[n];
+        s.v_p = dp[n - p.begin] * P.gyr_rad_s[n];
+        s.D_p = dp[n - p.begin].toRotationMatrix();
+        s.D_c = dc[n - p.begin].toRotationMatrix();
+        if (has_next) {
+          s.has_next = true;
+          s.w_n = r.sensors[next].gyr_rad_s[n];
+          s.D_n = dn[n - p.begin].toRotationMatrix();
+        }
+        if (has_prev) {
+          s.has_prev = true;
+          s.w_pp = r.sensors[prev].gyr_rad_s[n];
+          s.D_pp = dpp[n - p.begin].toRotationMatrix();
+        }
+        js.relative.push_back(s);
       }
     }
   }

@@ -118,6 +118,10 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
   check(RelativeHingeNoDriftCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dc, 0.6, 0.05),
         {x.data(), xc.data(), jp.data(), jc.data(), &cpl},
         {sphere, sphere, sphere, sphere, nullptr});
+  Vec3d tn = 0.02 * rnd(rng), tp = 0.02 * rnd(rng);
+  check(RelativeHingeTissueCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dp, Dc, 0.6, 1.7, -2.2, 0.05),
+        {x.data(), xc.data(), jp.data(), jc.data(), &cpl, tn.data(), tp.data()},
+        {sphere, sphere, sphere, sphere, nullptr, nullptr, nullptr});
   check(UniversalJointCost::Create(Dp, Dc, 0.01),
         {x.data(), xc.data(), jp.data(), jc.data(), &cpl, ac.data()},
         {sphere, sphere, sphere, sphere, nullptr, sphere});
@@ -360,6 +364,55 @@ TEST(Costs, NextCentreLateralPriorMeasuresTheOffAxisPart) {
   ASSERT_TRUE(cost->Evaluate(params, r, nullptr));
   EXPECT_NEAR(r[0], 1.5 / 2.0, 1e-12);
   EXPECT_NEAR(r[1], -3.0 / 2.0, 1e-12);
+}
+
+
+// The neighbour terms: an exact hinge whose child IMU's rate gains φ̇_next τ_n and whose parent
+// IMU's rate gains φ̇_prev τ_p (each in its own axes) gives a zero residual at the true τ, and
+// not at τ = 0 nor with the cost that has no terms; without neighbour rates it is that cost.
+TEST(Costs, RelativeHingeTissueTakesOutTheNeighbourTerms) {
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 5; ++trial) {
+    Vec3d xp = rnd(rng).normalized(), xc = (xp + 0.2 * rnd(rng)).normalized();
+    Vec3d jp = xp.cross(rnd(rng)).normalized(), jc = xc.cross(rnd(rng)).normalized();
+    double c = 0.03 * (trial - 2);
+    const double phi = 0.2 + 0.3 * trial, phidot = 2.5, rn = 1.5 - trial, rp = 0.8 * trial - 1.0;
+    const Mat3d Dp =
+        Quatd(Eigen::AngleAxisd(0.3 + trial, rnd(rng).normalized())).toRotationMatrix();
+    const Mat3d Dc =
+        Quatd(Eigen::AngleAxisd(0.5 + trial, rnd(rng).normalized())).toRotationMatrix();
+    const Vec3d g0 = coupled_axis<double>(xc, jc, c, 0.0);
+    const Mat3d R0 = triad<double>(xp, jp) * triad<double>(xc, g0).transpose();
+    const Vec3d g = coupled_axis<double>(xc, jc, c, phi).normalized();
+    const Vec3d v_seg = rnd(rng, 3.0);  // the parent segment's rate, in its flat-pose axes
+    const Vec3d w_seg = phidot * g + Dc.transpose() * (R0.transpose() * v_seg);
+    Vec3d tn = 0.02 * rnd(rng), tp = 0.02 * rnd(rng);
+    const Vec3d w_c = w_seg + rn * tn, v_p = v_seg + rp * (Dp * tp);
+    std::unique_ptr<ceres::CostFunction> cost(
+        RelativeHingeTissueCost::Create(w_c, v_p, Dp, Dc, phi, rn, rp, 0.05));
+    std::unique_ptr<ceres::CostFunction> plain(
+        RelativeHingeNoDriftCost::Create(w_c, v_p, Dc, phi, 0.05));
+    const double* pt[7] = {xp.data(), xc.data(), jp.data(), jc.data(), &c, tn.data(), tp.data()};
+    double r[3], r0[3], rplain[3];
+    ASSERT_TRUE(cost->Evaluate(pt, r, nullptr));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(r[k], 0.0, 1e-12);
+    ASSERT_TRUE(plain->Evaluate(pt, rplain, nullptr));
+    const Vec3d zero = Vec3d::Zero();
+    const double* pz[7] = {xp.data(), xc.data(),   jp.data(),  jc.data(),
+                           &c,        zero.data(), zero.data()};
+    ASSERT_TRUE(cost->Evaluate(pz, r0, nullptr));
+    double off = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_DOUBLE_EQ(r0[k], rplain[k]);
+      off += std::abs(r0[k]);
+    }
+    EXPECT_GT(off, 1e-2);
+    // No neighbour rates: the plain residual, whatever τ.
+    std::unique_ptr<ceres::CostFunction> still(
+        RelativeHingeTissueCost::Create(w_c, v_p, Dp, Dc, phi, 0.0, 0.0, 0.05));
+    ASSERT_TRUE(still->Evaluate(pt, r, nullptr));
+    for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(r[k], rplain[k]);
+  }
 }
 
 }  // namespace

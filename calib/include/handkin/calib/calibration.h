@@ -107,6 +107,16 @@ struct FitOptions {
   /// 0 (default) leaves it out (held at 0): fitted with 0.022 it made the simulated study's
   /// rotations worse (docs/calibration.md, "Soft tissue").
   double tissue_drift_sigma = 0.0;
+  /// Prior sd of the soft tissue's neighbour terms per axis (rad/rad; RelativeHingeTissueCost:
+  /// the child IMU turning with the next joint's flexion, the parent IMU with the previous
+  /// joint's), nuisance parameters fitted in the refinement's second pass where the recording
+  /// has those IMUs; 0 (default) leaves them out. Not combined with tissue_drift_sigma > 0.
+  /// Fitted with 0.03 on the simulated study: q_seg_imu 1.73 / 6.81° → 1.41 / 4.90° (seeds 1-5),
+  /// but while the joints flex in a fixed ratio the terms trade against the axes at no data
+  /// cost, so the priors (the joint neutral's above all) move the axes: on exact data the fit
+  /// no longer recovers the truth (0.67°). Wants a flex phase whose ratios vary
+  /// (docs/calibration.md, "Soft tissue: what is separable").
+  double neighbour_tissue_sigma = 0.0;
   /// Samples where neither IMU of a joint turns faster than this carry no information (rad/s).
   double min_motion_rad_s = 0.3;
   /// At most this many samples per joint and residual kind (evenly spread over the recording).

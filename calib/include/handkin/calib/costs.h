@@ -248,6 +248,55 @@ struct RelativeHingeNoDriftCost {
   RelativeHingeCost cost_;
 };
 
+/* RelativeHingeNoDriftCost with the soft tissue's neighbour terms. The child IMU turns on its
+ * segment with the next joint's flexion too, and the parent IMU with the previous joint's: their
+ * rates gain φ̇_next τ_n (child's axes) and φ̇_prev τ_p (parent's axes), which no fixed axis of
+ * this joint can take up while the joints flex in a fixed ratio (the tilt ρ τ of the apparent
+ * axis), and which the varied ratios of the calibration's flex phase separate
+ * (docs/calibration.md, "Soft tissue"). With φ̇ the neighbours' flexion rates at the sample
+ * (RelativeSample::rate_next / rate_prev, from their strapdown, fixed):
+ *
+ *   u = (ω_c - φ̇_next τ_n) - Δ_cᵀ R0ᵀ (v_p - φ̇_prev Δ_p τ_p),   r = (u × ĝ(φ)) / σ
+ *
+ * Blocks: x_p, x_c, j_p, j_c, c, τ_n, τ_p (constant zero blocks where a neighbour is absent).
+ */
+struct RelativeHingeTissueCost {
+  RelativeHingeTissueCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_p, const Mat3d& D_c,
+                          double phi_rad, double rate_next, double rate_prev, double sigma_rad_s)
+      : w_c_(w_c),
+        v_p_(v_p),
+        D_p_(D_p),
+        D_c_(D_c),
+        phi_(phi_rad),
+        rn_(rate_next),
+        rp_(rate_prev),
+        s_(sigma_rad_s) {}
+  template <typename T>
+  bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, const T* t_n,
+                  const T* t_p, T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c), tn(t_n), tp(t_p);
+    const Vec3<T> g0 = coupled_axis<T>(xc, jc, c[0], 0.0);
+    const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, g0).transpose();
+    const Vec3<T> v = v_p_.cast<T>() - T(rp_) * (D_p_.cast<T>() * tp);
+    const Vec3<T> u =
+        w_c_.cast<T>() - T(rn_) * tn - D_c_.cast<T>().transpose() * (R0.transpose() * v);
+    const Vec3<T> g = coupled_axis<T>(xc, jc, c[0], phi_, T(0)).normalized();
+    const Vec3<T> err = u.cross(g);
+    for (int i = 0; i < 3; ++i) r[i] = err[i] / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_p,
+                                     const Mat3d& D_c, double phi_rad, double rate_next,
+                                     double rate_prev, double sigma_rad_s) {
+    return new ceres::AutoDiffCostFunction<RelativeHingeTissueCost, 3, 3, 3, 3, 3, 1, 3, 3>(
+        new RelativeHingeTissueCost(w_c, v_p, D_p, D_c, phi_rad, rate_next, rate_prev,
+                                    sigma_rad_s));
+  }
+  Vec3d w_c_, v_p_;
+  Mat3d D_p_, D_c_;
+  double phi_, rn_, rp_, s_;
+};
+
 /* Prior of a joint's pronation per flexion c (rad/rad; coupled_axis()): r = c / σ. Also the
  * prior of the tissue drift e (same form). */
 struct CouplingPrior {

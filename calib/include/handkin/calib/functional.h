@@ -26,6 +26,13 @@ namespace handkin::calib {
 constexpr int kNumJoints = kNumFingers * kSegmentsPerFinger;
 constexpr int joint_index(Finger f, int k) { return sensor_id(f, k) - 1; }
 
+template <std::size_t N>
+std::array<Vec3d, N> zero_vec3s() {
+  std::array<Vec3d, N> a;
+  a.fill(Vec3d::Zero());
+  return a;
+}
+
 struct FunctionalParams {
   Side side = Side::kLeft;
   std::array<bool, kNumSensors> has_imu{};
@@ -39,14 +46,15 @@ struct FunctionalParams {
   /// Soft-tissue azimuth drift of each joint's relative axis per flexion (rad/rad; e of
   /// coupled_axis()), a nuisance parameter (the model has no slot for it), 0 unless fitted.
   std::array<double, kNumJoints> tissue_drift{};
+  /// Soft tissue driven by the neighbouring joints (rad/rad; RelativeHingeTissueCost), nuisance
+  /// parameters: the child IMU turning with the next joint's flexion (child's axes) and the
+  /// parent IMU with the previous joint's (parent's axes); 0 unless fitted.
+  std::array<Vec3d, kNumJoints> tissue_next = zero_vec3s<kNumJoints>();
+  std::array<Vec3d, kNumJoints> tissue_prev = zero_vec3s<kNumJoints>();
   std::array<double, kNumFingers> tip_mm{};
   /// Accelerometer bias of each IMU (m/s², IMU axes; corrected specific force a - b), fitted in
   /// the joint refinement (FlatUpCost, LeverArmCost, AccBiasPrior), 0 before.
-  std::array<Vec3d, kNumSensors> acc_bias = [] {
-    std::array<Vec3d, kNumSensors> a;
-    a.fill(Vec3d::Zero());
-    return a;
-  }();
+  std::array<Vec3d, kNumSensors> acc_bias = zero_vec3s<kNumSensors>();
   double L = 190.0, B = 85.0;
   /// Direction that fixes H's y in the hand IMU when the middle finger is absent (constant).
   Vec3d y_ref = Vec3d::UnitY();

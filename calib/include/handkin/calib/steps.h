@@ -30,6 +30,15 @@ struct RelativeSample {
   Vec3d w_c, v_p;
   Mat3d D_p, D_c;
   double phi = 0.0;  ///< the joint's flexion since the flat pose (rad), set once axes are known
+  /// The neighbouring joints at the same instant, for the soft tissue's neighbour terms
+  /// (RelativeHingeTissueCost): the next IMU of the finger (the child's child) and the IMU
+  /// before the parent (the hand for the joint after a root joint), each its rate (its axes)
+  /// and its rotation since the same flat pose; has_* false where that IMU is absent.
+  bool has_next = false, has_prev = false;
+  Vec3d w_n = Vec3d::Zero(), w_pp = Vec3d::Zero();
+  Mat3d D_n = Mat3d::Identity(), D_pp = Mat3d::Identity();
+  /// The neighbouring joints' flexion rates (rad/s), set once their axes are known.
+  double rate_next = 0.0, rate_prev = 0.0;
 };
 
 /// One instant of a root joint for UniversalJointCost: both IMUs' rotations since the flat pose.
