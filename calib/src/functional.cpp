@@ -88,8 +88,13 @@ double flexion_rate(const FunctionalParams& p, int i, const Vec3d& w_p, const Ma
 /// The neighbouring joints' flexion rates at each relative sample of joint i (joint i + 1 from
 /// the child and its next IMU, joint i - 1 from the IMU before the parent and the parent).
 void set_neighbour_rates(std::vector<RelativeSample>& rs, const FunctionalParams& p, int i) {
+  const Mat3d R0n = i % 3 < 2 ? flat_R0(p, i + 1) : Mat3d::Identity();
   for (RelativeSample& s : rs) {
     s.rate_next = s.has_next ? flexion_rate(p, i + 1, s.w_c, s.D_c, s.w_n, s.D_n) : 0.0;
+    // As set_flexion_angles for joint i + 1 at this instant.
+    const Mat3d M = R0n.transpose() * s.D_c.transpose() * R0n * s.D_n;
+    s.phi_next =
+        s.has_next ? quat_log<double>(Quatd(M).normalized()).dot(p.j_c[i + 1].normalized()) : 0.0;
     s.rate_prev =
         s.has_prev ? flexion_rate(p, i - 1, s.w_pp, s.D_pp, s.D_p.transpose() * s.v_p, s.D_p) : 0.0;
   }
@@ -100,6 +105,12 @@ void set_neighbour_rates(std::vector<RelativeSample>& rs, const FunctionalParams
 Vec3d relative_rate(const RelativeSample& h, const Mat3d& R0, const FunctionalParams& p, int i) {
   const Vec3d v = h.v_p - h.rate_prev * (h.D_p * p.tissue_prev[i]);
   return h.w_c - h.rate_next * p.tissue_next[i] - h.D_c.transpose() * (R0.transpose() * v);
+}
+
+/// RelativeHingeTissueCost's axis: ĝ turned by the child IMU's tissue with the next joint,
+/// ĝ - φ_next τ_n × ĝ (ĝ where the terms are not fitted).
+Vec3d relative_axis(const RelativeSample& h, const FunctionalParams& p, int i, const Vec3d& g) {
+  return g - h.phi_next * p.tissue_next[i].cross(g);
 }
 
 /// Whether sensor s takes part in the functional fit (the hand, or a finger with all its IMUs).
@@ -248,13 +259,13 @@ struct Refinement {
           relative_hinge[i] = true;
           for (const RelativeSample& h : J.relative)
             hinge_ids[i].push_back(
-                tissue
-                    ? problem.AddResidualBlock(
-                          RelativeHingeTissueCost::Create(h.w_c, h.v_p, h.D_p, h.D_c, h.phi,
-                                                          h.rate_next, h.rate_prev, sig.hinge[i]),
-                          new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(),
-                          p.x[ch].data(), p.j_p[i].data(), p.j_c[i].data(), &p.pro_per_flex[i],
-                          p.tissue_next[i].data(), p.tissue_prev[i].data())
+                tissue  ? problem.AddResidualBlock(RelativeHingeTissueCost::Create(
+                                                       h.w_c, h.v_p, h.D_p, h.D_c, h.phi, h.phi_next,
+                                                       h.rate_next, h.rate_prev, sig.hinge[i]),
+                                                   new ceres::CauchyLoss(o.robust_scale_sigma),
+                                                   p.x[par].data(), p.x[ch].data(), p.j_p[i].data(),
+                                                   p.j_c[i].data(), &p.pro_per_flex[i],
+                                                   p.tissue_next[i].data(), p.tissue_prev[i].data())
                 : drift ? problem.AddResidualBlock(
                               RelativeHingeCost::Create(h.w_c, h.v_p, h.D_c, h.phi, sig.hinge[i]),
                               new ceres::CauchyLoss(o.robust_scale_sigma), p.x[par].data(),
@@ -485,9 +496,10 @@ Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const dou
       const int t_par_col = root ? kCTissueProx : kCTissueDist;
       for (std::size_t n = 0; n < J.relative.size(); ++n) {
         const RelativeSample& h = J.relative[n];
-        const Vec3d g =
+        const Vec3d g = relative_axis(
+            h, p, i,
             coupled_axis<double>(p.x[ch], p.j_c[i], p.pro_per_flex[i], h.phi, p.tissue_drift[i])
-                .normalized();
+                .normalized());
         const Vec3d u = relative_rate(h, R0, p, i);
         const double w = 1.0 / std::sqrt(1.0 + u.cross(g).squaredNorm() / (sg * sg) / cauchy2);
         const Mat3d A_w = -w * skew(g) / sg;
@@ -834,9 +846,11 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
           const Mat3d R0 = flat_R0(p, i);
           std::vector<double> second;
           for (const RelativeSample& h : js[i].relative) {
-            const Vec3d g = coupled_axis<double>(p.x[i + 1], p.j_c[i], p.pro_per_flex[i], h.phi,
-                                                 p.tissue_drift[i])
-                                .normalized();
+            const Vec3d g =
+                relative_axis(h, p, i,
+                              coupled_axis<double>(p.x[i + 1], p.j_c[i], p.pro_per_flex[i], h.phi,
+                                                   p.tissue_drift[i])
+                                  .normalized());
             const Vec3d e1 = g.unitOrthogonal(), e2 = g.cross(e1);
             const Vec3d u = relative_rate(h, R0, p, i);
             eh.push_back(u.dot(e1));

@@ -119,7 +119,8 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
         {x.data(), xc.data(), jp.data(), jc.data(), &cpl},
         {sphere, sphere, sphere, sphere, nullptr});
   Vec3d tn = 0.02 * rnd(rng), tp = 0.02 * rnd(rng);
-  check(RelativeHingeTissueCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dp, Dc, 0.6, 1.7, -2.2, 0.05),
+  check(RelativeHingeTissueCost::Create(rnd(rng, 3.0), rnd(rng, 3.0), Dp, Dc, 0.6, 0.9, 1.7, -2.2,
+                                        0.05),
         {x.data(), xc.data(), jp.data(), jc.data(), &cpl, tn.data(), tp.data()},
         {sphere, sphere, sphere, sphere, nullptr, nullptr, nullptr});
   check(UniversalJointCost::Create(Dp, Dc, 0.01),
@@ -366,10 +367,10 @@ TEST(Costs, NextCentreLateralPriorMeasuresTheOffAxisPart) {
   EXPECT_NEAR(r[1], -3.0 / 2.0, 1e-12);
 }
 
-
-// The neighbour terms: an exact hinge whose child IMU's rate gains φ̇_next τ_n and whose parent
-// IMU's rate gains φ̇_prev τ_p (each in its own axes) gives a zero residual at the true τ, and
-// not at τ = 0 nor with the cost that has no terms; without neighbour rates it is that cost.
+// The neighbour terms: an exact hinge whose child IMU's rate gains φ̇_next τ_n (and its axis
+// turns by -φ_next τ_n) and whose parent IMU's rate gains φ̇_prev τ_p (each in its own axes)
+// gives a zero residual at the true τ, and not at τ = 0 nor with the cost that has no terms;
+// without neighbours it is that cost.
 TEST(Costs, RelativeHingeTissueTakesOutTheNeighbourTerms) {
   std::mt19937 rng(17);
   for (int trial = 0; trial < 5; ++trial) {
@@ -385,11 +386,14 @@ TEST(Costs, RelativeHingeTissueTakesOutTheNeighbourTerms) {
     const Mat3d R0 = triad<double>(xp, jp) * triad<double>(xc, g0).transpose();
     const Vec3d g = coupled_axis<double>(xc, jc, c, phi).normalized();
     const Vec3d v_seg = rnd(rng, 3.0);  // the parent segment's rate, in its flat-pose axes
-    const Vec3d w_seg = phidot * g + Dc.transpose() * (R0.transpose() * v_seg);
     Vec3d tn = 0.02 * rnd(rng), tp = 0.02 * rnd(rng);
+    // The child IMU turned by exp(φ_next τ_n) sees the axis at g - φ_next τ_n × g (first order).
+    const double phi_n = 0.4 + 0.2 * trial;
+    const Vec3d w_seg =
+        phidot * (g - phi_n * tn.cross(g)) + Dc.transpose() * (R0.transpose() * v_seg);
     const Vec3d w_c = w_seg + rn * tn, v_p = v_seg + rp * (Dp * tp);
     std::unique_ptr<ceres::CostFunction> cost(
-        RelativeHingeTissueCost::Create(w_c, v_p, Dp, Dc, phi, rn, rp, 0.05));
+        RelativeHingeTissueCost::Create(w_c, v_p, Dp, Dc, phi, phi_n, rn, rp, 0.05));
     std::unique_ptr<ceres::CostFunction> plain(
         RelativeHingeNoDriftCost::Create(w_c, v_p, Dc, phi, 0.05));
     const double* pt[7] = {xp.data(), xc.data(), jp.data(), jc.data(), &c, tn.data(), tp.data()};
@@ -409,7 +413,7 @@ TEST(Costs, RelativeHingeTissueTakesOutTheNeighbourTerms) {
     EXPECT_GT(off, 1e-2);
     // No neighbour rates: the plain residual, whatever τ.
     std::unique_ptr<ceres::CostFunction> still(
-        RelativeHingeTissueCost::Create(w_c, v_p, Dp, Dc, phi, 0.0, 0.0, 0.05));
+        RelativeHingeTissueCost::Create(w_c, v_p, Dp, Dc, phi, 0.0, 0.0, 0.0, 0.05));
     ASSERT_TRUE(still->Evaluate(pt, r, nullptr));
     for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(r[k], rplain[k]);
   }

@@ -110,13 +110,12 @@ struct FitOptions {
   /// Prior sd of the soft tissue's neighbour terms per axis (rad/rad; RelativeHingeTissueCost:
   /// the child IMU turning with the next joint's flexion, the parent IMU with the previous
   /// joint's), nuisance parameters fitted in the refinement's second pass where the recording
-  /// has those IMUs; 0 (default) leaves them out. Not combined with tissue_drift_sigma > 0.
-  /// Fitted with 0.03 on the simulated study: q_seg_imu 1.73 / 6.81° → 1.41 / 4.90° (seeds 1-5),
-  /// but while the joints flex in a fixed ratio the terms trade against the axes at no data
-  /// cost, so the priors (the joint neutral's above all) move the axes: on exact data the fit
-  /// no longer recovers the truth (0.67°). Wants a flex phase whose ratios vary
-  /// (docs/calibration.md, "Soft tissue: what is separable").
-  double neighbour_tissue_sigma = 0.0;
+  /// has those IMUs; 0 leaves them out. Not combined with tissue_drift_sigma > 0. Measured on the
+  /// simulated study (seeds 1-15): q_seg_imu median / worst 1.55 / 8.43° → 1.20 / 5.61°, the
+  /// other figures within 0.05 mm (docs/calibration.md, "Soft tissue: the neighbour terms").
+  /// Where the joints flex in an exactly fixed ratio the terms trade against the axes at no
+  /// data cost and the priors decide the split; natural flexion varies the ratio.
+  double neighbour_tissue_sigma = 0.03;
   /// Samples where neither IMU of a joint turns faster than this carry no information (rad/s).
   double min_motion_rad_s = 0.3;
   /// At most this many samples per joint and residual kind (evenly spread over the recording).

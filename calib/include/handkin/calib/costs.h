@@ -249,52 +249,103 @@ struct RelativeHingeNoDriftCost {
 };
 
 /* RelativeHingeNoDriftCost with the soft tissue's neighbour terms. The child IMU turns on its
- * segment with the next joint's flexion too, and the parent IMU with the previous joint's: their
- * rates gain φ̇_next τ_n (child's axes) and φ̇_prev τ_p (parent's axes), which no fixed axis of
- * this joint can take up while the joints flex in a fixed ratio (the tilt ρ τ of the apparent
- * axis), and which the varied ratios of the calibration's flex phase separate
- * (docs/calibration.md, "Soft tissue"). With φ̇ the neighbours' flexion rates at the sample
- * (RelativeSample::rate_next / rate_prev, from their strapdown, fixed):
+ * segment with the next joint's flexion too, by exp(τ_n φ_next), and the parent IMU with the
+ * previous joint's, by exp(τ_p φ_prev) (each in its own axes). The IMUs' relative rate u (from
+ * their strapdown, exact whatever the tissue) then gains φ̇_next τ_n and, from the parent,
+ * -Δ_cᵀ R0ᵀ Δ_p φ̇_prev τ_p, and the joint's axis in the child IMU turns by exp(-τ_n φ_next):
  *
- *   u = (ω_c - φ̇_next τ_n) - Δ_cᵀ R0ᵀ (v_p - φ̇_prev Δ_p τ_p),   r = (u × ĝ(φ)) / σ
+ *   u' = (ω_c - φ̇_next τ_n) - Δ_cᵀ R0ᵀ (v_p - φ̇_prev Δ_p τ_p)
+ *   ĝ' = ĝ(φ) - φ_next τ_n × ĝ(φ)            (first order in τ)
+ *   r  = (u' × ĝ') / σ
  *
- * Blocks: x_p, x_c, j_p, j_c, c, τ_n, τ_p (constant zero blocks where a neighbour is absent).
+ * with φ_next, φ̇_next, φ̇_prev the neighbouring joints' flexion and rates at the sample
+ * (RelativeSample; from their strapdown, fixed). While the joints flex in a fixed ratio no fixed
+ * axis of this joint can take those terms up (the tilt ρ τ of the apparent axis) and the τ trade
+ * against the axes; the ratios the flex phase varies separate them (docs/calibration.md, "Soft
+ * tissue"). Blocks: x_p, x_c, j_p, j_c, c, τ_n, τ_p (constant zero blocks where a neighbour is
+ * absent).
  */
-struct RelativeHingeTissueCost {
-  RelativeHingeTissueCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_p, const Mat3d& D_c,
-                          double phi_rad, double rate_next, double rate_prev, double sigma_rad_s)
+struct RelativeHingeNextTissueFunctor {
+  RelativeHingeNextTissueFunctor(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_c,
+                                 double phi_rad, double phi_next_rad, double rate_next,
+                                 double sigma_rad_s)
       : w_c_(w_c),
         v_p_(v_p),
-        D_p_(D_p),
         D_c_(D_c),
         phi_(phi_rad),
+        phi_n_(phi_next_rad),
         rn_(rate_next),
-        rp_(rate_prev),
         s_(sigma_rad_s) {}
   template <typename T>
   bool operator()(const T* x_p, const T* x_c, const T* j_p, const T* j_c, const T* c, const T* t_n,
-                  const T* t_p, T* r) const {
-    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c), tn(t_n), tp(t_p);
+                  T* r) const {
+    const Eigen::Map<const Vec3<T>> xp(x_p), xc(x_c), jp(j_p), jc(j_c), tn(t_n);
     const Vec3<T> g0 = coupled_axis<T>(xc, jc, c[0], 0.0);
     const Mat3<T> R0 = triad<T>(xp, jp) * triad<T>(xc, g0).transpose();
-    const Vec3<T> v = v_p_.cast<T>() - T(rp_) * (D_p_.cast<T>() * tp);
-    const Vec3<T> u =
-        w_c_.cast<T>() - T(rn_) * tn - D_c_.cast<T>().transpose() * (R0.transpose() * v);
+    const Vec3<T> u = w_c_.cast<T>() - T(rn_) * tn -
+                      D_c_.cast<T>().transpose() * (R0.transpose() * v_p_.cast<T>());
     const Vec3<T> g = coupled_axis<T>(xc, jc, c[0], phi_, T(0)).normalized();
-    const Vec3<T> err = u.cross(g);
+    const Vec3<T> g_eff = g - T(phi_n_) * tn.cross(g);
+    const Vec3<T> err = u.cross(g_eff);
     for (int i = 0; i < 3; ++i) r[i] = err[i] / T(s_);
     return true;
   }
-  static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_p,
-                                     const Mat3d& D_c, double phi_rad, double rate_next,
-                                     double rate_prev, double sigma_rad_s) {
-    return new ceres::AutoDiffCostFunction<RelativeHingeTissueCost, 3, 3, 3, 3, 3, 1, 3, 3>(
-        new RelativeHingeTissueCost(w_c, v_p, D_p, D_c, phi_rad, rate_next, rate_prev,
-                                    sigma_rad_s));
+  Vec3d w_c_, v_p_;  ///< v_p_ less the parent's term (set by RelativeHingeTissueCost)
+  Mat3d D_c_;
+  double phi_, phi_n_, rn_, s_;
+};
+
+class RelativeHingeTissueCost final : public ceres::SizedCostFunction<3, 3, 3, 3, 3, 1, 3, 3> {
+ public:
+  RelativeHingeTissueCost(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_p, const Mat3d& D_c,
+                          double phi_rad, double phi_next_rad, double rate_next, double rate_prev,
+                          double sigma_rad_s)
+      : v_p_(v_p),
+        D_p_(D_p),
+        D_c_(D_c),
+        phi_(phi_rad),
+        phi_n_(phi_next_rad),
+        rp_(rate_prev),
+        s_(sigma_rad_s),
+        functor_(new RelativeHingeNextTissueFunctor(w_c, v_p, D_c, phi_rad, phi_next_rad, rate_next,
+                                                    sigma_rad_s)),
+        inner_(functor_) {}
+  /// τ_p enters only the parent's rate: the inner cost (automatic derivatives over the other
+  /// blocks, 16 coordinates) is evaluated at v_p - φ̇_prev Δ_p τ_p, and τ_p's Jacobian is
+  /// written out, with r = -[ĝ']× u' / σ:  ∂r/∂τ_p = -φ̇_prev [ĝ']× Δ_cᵀ R0ᵀ Δ_p / σ. (Less than
+  /// the cost per evaluation of differentiating all 19.) Evaluate sets the inner cost's rate,
+  /// so one object must not be evaluated from two threads at once (Ceres evaluates each
+  /// residual block from one thread).
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Map<const Vec3d> tp(parameters[6]);
+    functor_->v_p_ = v_p_ - rp_ * (D_p_ * tp);
+    if (!inner_.Evaluate(parameters, residuals, jacobians)) return false;
+    if (jacobians == nullptr || jacobians[6] == nullptr) return true;
+    const Eigen::Map<const Vec3d> xp(parameters[0]), xc(parameters[1]), jp(parameters[2]),
+        jc(parameters[3]), tn(parameters[5]);
+    const double c = parameters[4][0];
+    const Vec3d g = coupled_axis<double>(xc, jc, c, phi_).normalized();
+    const Vec3d g_eff = g - phi_n_ * tn.cross(g);
+    const Vec3d g0 = coupled_axis<double>(xc, jc, c, 0.0);
+    const Mat3d R0 = triad<double>(xp, jp) * triad<double>(xc, g0).transpose();
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J_p(jacobians[6]);
+    J_p = (-rp_ / s_) * skew<double>(g_eff) * D_c_.transpose() * R0.transpose() * D_p_;
+    return true;
   }
-  Vec3d w_c_, v_p_;
+  static ceres::CostFunction* Create(const Vec3d& w_c, const Vec3d& v_p, const Mat3d& D_p,
+                                     const Mat3d& D_c, double phi_rad, double phi_next_rad,
+                                     double rate_next, double rate_prev, double sigma_rad_s) {
+    return new RelativeHingeTissueCost(w_c, v_p, D_p, D_c, phi_rad, phi_next_rad, rate_next,
+                                       rate_prev, sigma_rad_s);
+  }
+
+ private:
+  Vec3d v_p_;
   Mat3d D_p_, D_c_;
-  double phi_, rn_, rp_, s_;
+  double phi_, phi_n_, rp_, s_;
+  RelativeHingeNextTissueFunctor* functor_;  ///< owned by inner_
+  ceres::AutoDiffCostFunction<RelativeHingeNextTissueFunctor, 3, 3, 3, 3, 3, 1, 3> inner_;
 };
 
 /* Prior of a joint's pronation per flexion c (rad/rad; coupled_axis()): r = c / σ. Also the

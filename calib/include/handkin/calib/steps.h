@@ -37,8 +37,9 @@ struct RelativeSample {
   bool has_next = false, has_prev = false;
   Vec3d w_n = Vec3d::Zero(), w_pp = Vec3d::Zero();
   Mat3d D_n = Mat3d::Identity(), D_pp = Mat3d::Identity();
-  /// The neighbouring joints' flexion rates (rad/s), set once their axes are known.
-  double rate_next = 0.0, rate_prev = 0.0;
+  /// The neighbouring joints' flexion rates (rad/s) and the next joint's flexion since the flat
+  /// pose (rad), set once their axes are known.
+  double rate_next = 0.0, rate_prev = 0.0, phi_next = 0.0;
 };
 
 /// One instant of a root joint for UniversalJointCost: both IMUs' rotations since the flat pose.
