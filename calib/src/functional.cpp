@@ -837,7 +837,11 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
       FitOptions o_pass = o;
       if (pass == 0) o_pass.neighbour_tissue_sigma = 0.0;
       Refinement ref(p, js, o_pass, sig, flat, full_bias);
-      ceres::Solve(so, &ref.problem, &summary);
+      // The first pass only measures the residuals' spread for the second, which starts where
+      // it stops: half the iterations (a slowly converging subject took all 100 in it).
+      ceres::Solver::Options so_pass = so;
+      if (pass == 0) so_pass.max_num_iterations = std::max(1, so.max_num_iterations / 2);
+      ceres::Solve(so_pass, &ref.problem, &summary);
       // Measured residual spread per joint.
       for (int i = 0; i < kNumJoints; ++i) {
         std::vector<double> eh, el;
