@@ -230,13 +230,17 @@ struct Refinement {
         } else {
           p.tissue_drift[i] = 0.0;
         }
-        // The neighbour terms where the neighbouring IMUs are in the samples (else constant 0).
+        // The neighbour terms where the neighbouring IMUs are in the samples (else constant 0),
+        // not at the root joints: there the parent is the hand, whose heading against the
+        // proximal IMU in the flat pose (R0) only the hand's slow sway in the flex phase shows,
+        // and the terms traded against it, i.e. against the MCP neutral (docs/calibration.md,
+        // "Soft tissue: the neighbour terms").
         bool any_next = false, any_prev = false;
         for (const RelativeSample& h : J.relative) {
           any_next = any_next || h.has_next;
           any_prev = any_prev || h.has_prev;
         }
-        const bool tissue = J.relative.size() >= kMinHingeSamples && !drift &&
+        const bool tissue = J.relative.size() >= kMinHingeSamples && !drift && k > 0 &&
                             o.neighbour_tissue_sigma > 0 && (any_next || any_prev);
         if (tissue) {
           for (auto [t, any] :

@@ -122,7 +122,7 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
   const SensorId prev = k >= 1 ? (k == 1 ? kHandSensor : sensor_id(f, k - 2)) : js.parent;
   for (const CalibRecording& r : recs) {
     if (!r.has_sensor(js.parent) || !r.has_sensor(js.child)) continue;
-    const bool tissue = options.neighbour_tissue_sigma > 0;
+    const bool tissue = options.neighbour_tissue_sigma > 0 && k > 0;  // as the refinement
     const bool has_next = tissue && next != js.child && r.has_sensor(next);
     const bool has_prev = tissue && prev != js.parent && r.has_sensor(prev);
     std::vector<PhaseSpan> spans = r.spans("flex");

@@ -34,10 +34,10 @@ struct SyntheticOptions {
   /// White noise per sample, 1 sd (gyroscope rad/s, accelerometer m/s²; drawn from seed + 400;
   /// 0: none). The glove's: 5.2e-4 rad/s/√Hz and 2.2e-3 m/s²/√Hz, i.e. ~5e-3 and ~0.02 at 100 Hz.
   double gyr_noise_rad_s = 0.0, acc_noise_m_s2 = 0.0;
-  /// Soft tissue driven by the next joint: every proximal and medial IMU turns on its segment
-  /// by exp(t φ_next) (t drawn per IMU and axis with this sd from seed + 500, rad/rad, IMU axes;
-  /// 0: none). Not in the model (the flat pose is φ = 0).
-  double tissue_next_sd = 0.0;
+  /// Soft tissue: every medial IMU (the thumb's proximal) turns on its segment with the DIP
+  /// (IP) flexion by exp(t φ_DIP) (t drawn per IMU and axis with this sd from seed + 500,
+  /// rad/rad, IMU axes; 0: none). Not in the model (the flat pose is φ = 0).
+  double medial_tissue_sd = 0.0;
 };
 
 /// C = I + E with E's entries drawn with sd `scale` on the diagonal and `mis` off it.
@@ -100,15 +100,15 @@ inline HandModel synthetic_truth(const SyntheticOptions& o) {
 struct SyntheticMotion {
   SyntheticOptions o;
   std::array<double, kNumFingers> phase{};
-  std::array<Vec3d, kNumSensors> tissue_next{};  ///< o.tissue_next_sd's draw per IMU
+  std::array<Vec3d, kNumSensors> tissue{};  ///< o.medial_tissue_sd's draw per IMU
   explicit SyntheticMotion(const SyntheticOptions& opt) : o(opt) {
     std::mt19937 rng(static_cast<std::mt19937::result_type>(opt.seed + 100));
     std::uniform_real_distribution<double> u(0.0, 2 * kPi);
     for (double& p : phase) p = u(rng);
     std::mt19937 trng(static_cast<std::mt19937::result_type>(opt.seed + 500));
-    std::normal_distribution<double> n(0.0, opt.tissue_next_sd);
-    for (Vec3d& t : tissue_next)
-      t = opt.tissue_next_sd > 0 ? Vec3d(n(trng), n(trng), n(trng)) : Vec3d::Zero();
+    std::normal_distribution<double> n(0.0, opt.medial_tissue_sd);
+    for (Vec3d& t : tissue)
+      t = opt.medial_tissue_sd > 0 ? Vec3d(n(trng), n(trng), n(trng)) : Vec3d::Zero();
   }
   /// Smooth start (C², so that accelerations are continuous) from 0 at the end of the flat
   /// phase.
@@ -164,8 +164,7 @@ inline void imu_poses(const HandModel& m, const SyntheticMotion& mo, double t,
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const SensorId s = sensor_id(f, k);
       q[s] = qGH * pose.q_H_seg[k] * fm.segments[k].q_seg_imu;
-      if (k + 1 < kSegmentsPerFinger)
-        q[s] = q[s] * quat_exp<double>(mo.tissue_next[s] * mo.angles(f, k + 1, t).flex);
+      if (k == 1) q[s] = q[s] * quat_exp<double>(mo.tissue[s] * mo.angles(f, 2, t).flex);
       p[s] = pGH + qGH * (1e-3 * imu_position_H_mm(fm, pose, k));
     }
   }

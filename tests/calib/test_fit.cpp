@@ -436,7 +436,7 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
       EXPECT_LT(std::abs(err[i]), 3.0 * sd[i]) << finger_name(f) << " axis " << i;
       // Along the hand (y) and across it (z); the dorsal x's prior is narrow (2 mm) already.
       if (i > 0) {
-        EXPECT_LT(sd[i], 0.65 * prior[i]) << finger_name(f) << " axis " << i;
+        EXPECT_LT(sd[i], 0.6 * prior[i]) << finger_name(f) << " axis " << i;
       }
     }
   }
@@ -466,38 +466,33 @@ TEST(Paper, FlatAxisExactAndGeometryFromTheRegression) {
 }
 
 // The soft tissue's neighbour terms (FitOptions::neighbour_tissue_sigma): on exact data whose
-// proximal and medial IMUs turn on their segments with the next joint's flexion (0.02 rad/rad per
-// axis; the joints flex with a lag that varies their ratio) the terms must take at least a third
-// of the q_seg_imu error, median and worst, out of the axes. They cannot take all: the IMU that
-// turns with the next joint is that joint's parent, where the turning is driven by the joint's
-// own flexion, which the coupling and the axis absorb (docs/calibration.md, "Soft tissue").
-// Measured: median 0.52 against 0.83°, worst 2.63 against 5.10°.
+// medial IMUs turn on their segments with the DIP (IP) flexion (0.02 rad/rad per axis; the
+// joints flex with a lag that varies their ratio), the medial segments' axes, which come from
+// the PIP, where that turning is the child's neighbour term, must lose at least a third of
+// their q_seg_imu error (the mean over the five) with the terms. Measured: 0.135 against
+// 0.616°.
 TEST(SoftTissue, TheNeighbourTermsTakeTheNextJointsTissueOutOfTheAxes) {
   SyntheticOptions o;
   o.seed = 7;
-  o.tissue_next_sd = 0.02;
+  o.medial_tissue_sd = 0.02;
   const HandModel truth = testing::synthetic_truth(o);
   const CalibRecording rec = testing::synthetic_recording(truth, o);
   FitOptions fo;
   fo.flat_sigma_rad = 1e-8;
   fo.systematic_in_covariance = false;
+  ASSERT_GT(fo.neighbour_tissue_sigma, 0.0);
   FitOptions off = fo;
   off.neighbour_tissue_sigma = 0.0;
-  auto errors = [&](const HandModel& m) {
-    std::vector<double> e;
+  auto medial_error = [&](const HandModel& m) {
+    double sum = 0.0;
     for (Finger f : kAllFingers)
-      for (int k = 0; k < kSegmentsPerFinger; ++k)
-        e.push_back(
-            angle_deg(m.finger(f).segments[k].q_seg_imu, truth.finger(f).segments[k].q_seg_imu));
-    std::sort(e.begin(), e.end());
-    return e;
+      sum += angle_deg(m.finger(f).segments[1].q_seg_imu, truth.finger(f).segments[1].q_seg_imu);
+    return sum / kNumFingers;
   };
-  const std::vector<double> with = errors(fit({rec}, fo)), without = errors(fit({rec}, off));
-  std::printf(
-      "q_seg_imu error median / worst: with the terms %.3f / %.3f deg, without %.3f / %.3f\n",
-      with[7], with.back(), without[7], without.back());
-  EXPECT_LT(with[7], 2.0 / 3.0 * without[7]);
-  EXPECT_LT(with.back(), 2.0 / 3.0 * without.back());
+  const double with = medial_error(fit({rec}, fo)), without = medial_error(fit({rec}, off));
+  std::printf("medial q_seg_imu error, mean: with the terms %.3f deg, without %.3f\n", with,
+              without);
+  EXPECT_LT(with, 2.0 / 3.0 * without);
 }
 
 }  // namespace
