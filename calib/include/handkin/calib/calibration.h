@@ -109,10 +109,12 @@ struct FitOptions {
   double tissue_drift_sigma = 0.0;
   /// Prior sd of the soft tissue's neighbour terms per axis (rad/rad; RelativeHingeTissueCost:
   /// the child IMU turning with the next joint's flexion, the parent IMU with the previous
-  /// joint's), nuisance parameters fitted in the refinement's second pass where the recording
-  /// has those IMUs; 0 leaves them out. Not combined with tissue_drift_sigma > 0. Measured on the
-  /// simulated study (seeds 1-15): q_seg_imu median / worst 1.55 / 8.43° → 1.20 / 5.61°, the
-  /// other figures within 0.05 mm (docs/calibration.md, "Soft tissue: the neighbour terms").
+  /// joint's), nuisance parameters fitted in the refinement's second pass at the PIP, DIP,
+  /// thumb MCP and IP (not the root joints, where they traded against the MCP neutral) where
+  /// the recording has those IMUs; 0 leaves them out. Not combined with tissue_drift_sigma > 0.
+  /// Measured on the simulated study (seeds 1-15): q_seg_imu median / worst 1.55 / 8.43° →
+  /// 1.26 / 5.76°, the other figures within 0.05 mm (docs/calibration.md, "Soft tissue: the
+  /// neighbour terms").
   /// Where the joints flex in an exactly fixed ratio the terms trade against the axes at no
   /// data cost and the priors decide the split; natural flexion varies the ratio.
   double neighbour_tissue_sigma = 0.03;

@@ -33,7 +33,8 @@ struct RelativeSample {
   /// The neighbouring joints at the same instant, for the soft tissue's neighbour terms
   /// (RelativeHingeTissueCost): the next IMU of the finger (the child's child) and the IMU
   /// before the parent (the hand for the joint after a root joint), each its rate (its axes)
-  /// and its rotation since the same flat pose; has_* false where that IMU is absent.
+  /// and its rotation since the same flat pose; has_* false where that IMU is absent, at a root
+  /// joint and where FitOptions::neighbour_tissue_sigma is 0.
   bool has_next = false, has_prev = false;
   Vec3d w_n = Vec3d::Zero(), w_pp = Vec3d::Zero();
   Mat3d D_n = Mat3d::Identity(), D_pp = Mat3d::Identity();
