@@ -32,8 +32,6 @@ double root_lever_gamma_rms(const std::array<JointSamples, kNumJoints>& js) {
   return n > 0 ? std::sqrt(ss / n) : 0.0;
 }
 
-SensorId parent_sensor(Finger f, int k) { return k == 0 ? kHandSensor : sensor_id(f, k - 1); }
-
 /// Nominal board height over the joint axis (mm), as anthropometric_model() places it.
 double nominal_height_mm(Finger f, int k) {
   return (f == Finger::kThumb && k == 0) ? 12.0 : (k == 2 ? 6.0 : 8.0);
@@ -67,13 +65,15 @@ Mat3d flat_R0(const FunctionalParams& p, int i) {
 
 /// The flexion of joint i since the flat pose at each relative sample: the rotation vector of
 /// M = R0ᵀ Δ_pᵀ R0 Δ_c (the joint's rotation in the child's flat-pose axes) along j_c.
+double flexion_angle(const Mat3d& R0, const Vec3d& j, const Mat3d& D_p, const Mat3d& D_c) {
+  const Mat3d M = R0.transpose() * D_p.transpose() * R0 * D_c;
+  return quat_log<double>(Quatd(M).normalized()).dot(j);
+}
+
 void set_flexion_angles(std::vector<RelativeSample>& rs, const FunctionalParams& p, int i) {
   const Mat3d R0 = flat_R0(p, i);
   const Vec3d j = p.j_c[i].normalized();
-  for (RelativeSample& s : rs) {
-    const Mat3d M = R0.transpose() * s.D_p.transpose() * R0 * s.D_c;
-    s.phi = quat_log<double>(Quatd(M).normalized()).dot(j);
-  }
+  for (RelativeSample& s : rs) s.phi = flexion_angle(R0, j, s.D_p, s.D_c);
 }
 
 /// The flexion rate of joint i at an instant (rad/s): its relative rate along j_c, from the two
@@ -88,13 +88,12 @@ double flexion_rate(const FunctionalParams& p, int i, const Vec3d& w_p, const Ma
 /// The neighbouring joints' flexion rates at each relative sample of joint i (joint i + 1 from
 /// the child and its next IMU, joint i - 1 from the IMU before the parent and the parent).
 void set_neighbour_rates(std::vector<RelativeSample>& rs, const FunctionalParams& p, int i) {
-  const Mat3d R0n = i % 3 < 2 ? flat_R0(p, i + 1) : Mat3d::Identity();
+  const bool next = i % 3 < 2;
+  const Mat3d R0n = next ? flat_R0(p, i + 1) : Mat3d::Identity();
+  const Vec3d jn = next ? Vec3d(p.j_c[i + 1].normalized()) : Vec3d::UnitZ();
   for (RelativeSample& s : rs) {
     s.rate_next = s.has_next ? flexion_rate(p, i + 1, s.w_c, s.D_c, s.w_n, s.D_n) : 0.0;
-    // As set_flexion_angles for joint i + 1 at this instant.
-    const Mat3d M = R0n.transpose() * s.D_c.transpose() * R0n * s.D_n;
-    s.phi_next =
-        s.has_next ? quat_log<double>(Quatd(M).normalized()).dot(p.j_c[i + 1].normalized()) : 0.0;
+    s.phi_next = s.has_next ? flexion_angle(R0n, jn, s.D_c, s.D_n) : 0.0;
     s.rate_prev =
         s.has_prev ? flexion_rate(p, i - 1, s.w_pp, s.D_pp, s.D_p.transpose() * s.v_p, s.D_p) : 0.0;
   }

@@ -77,7 +77,7 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
                                    const FitOptions& options) {
   JointSamples js;
   js.child = sensor_id(f, k);
-  js.parent = k == 0 ? kHandSensor : sensor_id(f, k - 1);
+  js.parent = parent_sensor(f, k);
   for (const CalibRecording& r : recs) {
     if (!r.has_sensor(js.parent) || !r.has_sensor(js.child)) continue;
     const SensorSeries& P = r.sensors[js.parent];
@@ -117,14 +117,16 @@ JointSamples collect_joint_samples(const std::vector<CalibRecording>& recs, Fing
   bool any_flex = false;
   for (const CalibRecording& r : recs) any_flex = any_flex || !r.spans("flex").empty();
   const bool from_motion = !any_flex && !(f == Finger::kThumb && k == 0);
-  // The neighbouring joints' IMUs (the soft tissue's neighbour terms).
-  const SensorId next = k + 1 < kSegmentsPerFinger ? sensor_id(f, k + 1) : js.child;
-  const SensorId prev = k >= 1 ? (k == 1 ? kHandSensor : sensor_id(f, k - 2)) : js.parent;
+  // The neighbouring joints' IMUs (the soft tissue's neighbour terms; as the refinement, not at
+  // the root joints).
+  const bool tissue = options.neighbour_tissue_sigma > 0 && k > 0;
+  const bool next_exists = tissue && k + 1 < kSegmentsPerFinger;
+  const SensorId next = next_exists ? sensor_id(f, k + 1) : js.child;
+  const SensorId prev = tissue ? parent_sensor(f, k - 1) : js.parent;
   for (const CalibRecording& r : recs) {
     if (!r.has_sensor(js.parent) || !r.has_sensor(js.child)) continue;
-    const bool tissue = options.neighbour_tissue_sigma > 0 && k > 0;  // as the refinement
-    const bool has_next = tissue && next != js.child && r.has_sensor(next);
-    const bool has_prev = tissue && prev != js.parent && r.has_sensor(prev);
+    const bool has_next = next_exists && r.has_sensor(next);
+    const bool has_prev = tissue && r.has_sensor(prev);
     std::vector<PhaseSpan> spans = r.spans("flex");
     if (from_motion)
       for (const PhaseSpan& p : r.phases)

@@ -68,6 +68,11 @@ struct JointSamples {
   double parent_peak_rad_s = 0.0;
 };
 
+/// The IMU of the segment before segment k of finger f (the hand for k = 0).
+inline SensorId parent_sensor(Finger f, int k) {
+  return k == 0 ? kHandSensor : sensor_id(f, k - 1);
+}
+
 /// Mean accelerometer direction of a sensor over the `flat` phases (IMU axes, unit), or nullopt
 /// when no recording has a flat phase with that sensor.
 std::optional<Vec3d> flat_up_direction(const std::vector<CalibRecording>& recs, SensorId s);
