@@ -14,6 +14,7 @@
 // --tissue-drift-sigma S: FitOptions::tissue_drift_sigma (0: the tissue drift is not fitted).
 // --neighbour-tissue-sigma S: FitOptions::neighbour_tissue_sigma (0: the neighbour terms are not
 //   fitted).
+// --angular-acc-half-window H: DataOptions::angular_acc_half_window (1: the central difference).
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
 // --systematic-only bias|acc|gyr|tissue: that systematic term (with the bias term, which the
 // accelerometer offset's prior sets) and no other.
@@ -303,6 +304,7 @@ int main(int argc, char** argv) {
   int max_samples = calib::FitOptions{}.max_samples_per_joint;
   double tissue_drift_sigma = calib::FitOptions{}.tissue_drift_sigma;
   double neighbour_tissue_sigma = calib::FitOptions{}.neighbour_tissue_sigma;
+  calib::DataOptions data_options;
   bool systematic = calib::FitOptions{}.systematic_in_covariance;
   bool chips_from_truth = false, nominal_centres = false;
   bool acc_bias_full = calib::FitOptions{}.acc_bias_full_model;
@@ -326,6 +328,8 @@ int main(int argc, char** argv) {
       acc_bias_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--tissue-drift-sigma") == 0 && i + 1 < argc) {
       tissue_drift_sigma = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--angular-acc-half-window") == 0 && i + 1 < argc) {
+      data_options.angular_acc_half_window = std::atoi(argv[++i]);
     } else if (std::strcmp(argv[i], "--neighbour-tissue-sigma") == 0 && i + 1 < argc) {
       neighbour_tissue_sigma = std::atof(argv[++i]);
     } else if (std::strcmp(argv[i], "--chips-from-truth") == 0) {
@@ -390,12 +394,12 @@ int main(int argc, char** argv) {
                                        [](const io::Phase& p) { return p.label == "contact"; }),
                         meta.phases.end());
     const calib::CalibRecording cr =
-        calib::make_recording(meta, rec.samples, "subject " + std::to_string(s));
+        calib::make_recording(meta, rec.samples, "subject " + std::to_string(s), data_options);
     std::printf("subject %d: %.1f s recorded\n", s, cr.size * cr.dt_s);
     if (no_phases) {
       // What the fit will label as flexion (detect_flexion) against the simulator's own labels.
       std::printf("  flex detected:");
-      for (const calib::PhaseSpan& p : calib::detect_flexion(cr, calib::DataOptions{}))
+      for (const calib::PhaseSpan& p : calib::detect_flexion(cr, data_options))
         std::printf(" %.1f-%.1f", cr.t0_s + p.begin * cr.dt_s, cr.t0_s + p.end * cr.dt_s);
       std::printf(" s; labelled:");
       for (const io::Phase& p : rec.meta.phases)
@@ -427,6 +431,7 @@ int main(int argc, char** argv) {
       fo.max_samples_per_joint = max_samples;
       fo.tissue_drift_sigma = tissue_drift_sigma;
       fo.neighbour_tissue_sigma = neighbour_tissue_sigma;
+      fo.data = data_options;
       fo.systematic_in_covariance = systematic;
       if (chips_from_truth)
         for (const auto& [id, in] : rec.truth.intrinsics) {

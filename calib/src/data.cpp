@@ -1,5 +1,6 @@
 #include "handkin/calib/data.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -28,17 +29,63 @@ bool interpolate(const RawChannel& ch, double t, std::size_t& cursor, Vec3d& out
   return true;
 }
 
-/// Central differences of a channel at its own instants (one-sided at the ends).
-RawChannel derivative(const RawChannel& ch) {
+/// Angular acceleration from the gyroscope: at each sample the derivative at that sample of the
+/// cubic fitted by least squares to the samples within `half_window` of it on either side, on
+/// the channel's own instants (a cubic Savitzky-Golay derivative that follows the timestamps).
+/// Where the window holds fewer than 5 samples (half_window 1, the ends, gaps) it is the
+/// least-squares slope; half_window 1 is the central difference. On a uniform grid the
+/// half-window 4 filter is (86, −142, −193, −126, 0, 126, 193, 142, −86) / (1188 dt): its white
+/// noise is 0.34 σ / dt against the central difference's 0.71 σ / dt, and it is exact for cubics.
+RawChannel derivative(const RawChannel& ch, int half_window) {
   RawChannel d;
   d.t_s = ch.t_s;
   d.v.resize(ch.v.size(), Vec3d::Zero());
   const std::size_t n = ch.v.size();
+  const std::size_t h = static_cast<std::size_t>(std::max(1, half_window));
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t a = i == 0 ? 0 : i - 1;
-    const std::size_t b = i + 1 < n ? i + 1 : n - 1;
-    const double dt = ch.t_s[b] - ch.t_s[a];
-    if (dt > 0) d.v[i] = (ch.v[b] - ch.v[a]) / dt;
+    const std::size_t a = i >= h ? i - h : 0;
+    const std::size_t b = std::min(n - 1, i + h);
+    if (b <= a) continue;
+    // Times relative to sample i, scaled by the window's span so that the normal equations are
+    // well conditioned.
+    const double span = std::max(ch.t_s[b] - ch.t_s[i], ch.t_s[i] - ch.t_s[a]);
+    if (!(span > 0.0)) continue;
+    if (b - a + 1 >= 5) {
+      Eigen::Matrix4d AtA = Eigen::Matrix4d::Zero();
+      Eigen::Matrix<double, 4, 3> AtY = Eigen::Matrix<double, 4, 3>::Zero();
+      for (std::size_t k = a; k <= b; ++k) {
+        const double u = (ch.t_s[k] - ch.t_s[i]) / span;
+        const Eigen::Vector4d row(1.0, u, u * u, u * u * u);
+        AtA += row * row.transpose();
+        AtY += row * ch.v[k].transpose();
+      }
+      const Eigen::LDLT<Eigen::Matrix4d> ldlt(AtA);
+      if (ldlt.info() == Eigen::Success) {
+        const Eigen::Matrix<double, 4, 3> X = ldlt.solve(AtY);
+        const Vec3d slope = X.row(1).transpose() / span;
+        if (slope.allFinite()) {
+          d.v[i] = slope;
+          continue;
+        }
+      }
+    }
+    double t_mean = 0.0;
+    Vec3d v_mean = Vec3d::Zero();
+    for (std::size_t k = a; k <= b; ++k) {
+      t_mean += ch.t_s[k];
+      v_mean += ch.v[k];
+    }
+    const double m = static_cast<double>(b - a + 1);
+    t_mean /= m;
+    v_mean /= m;
+    double s_tt = 0.0;
+    Vec3d s_tv = Vec3d::Zero();
+    for (std::size_t k = a; k <= b; ++k) {
+      const double dt = ch.t_s[k] - t_mean;
+      s_tt += dt * dt;
+      s_tv += dt * (ch.v[k] - v_mean);
+    }
+    if (s_tt > 0.0) d.v[i] = s_tv / s_tt;
   }
   return d;
 }
@@ -285,7 +332,7 @@ void build_grid(CalibRecording& rec, const DataOptions& options) {
     const RawSensor& r = rec.raw[s];
     if (r.gyr.t_s.empty()) continue;
     SensorSeries& ser = rec.sensors[s];
-    const RawChannel dg = derivative(r.gyr);
+    const RawChannel dg = derivative(r.gyr, options.angular_acc_half_window);
     ser.gyr_rad_s.resize(rec.size);
     ser.dgyr_rad_s2.resize(rec.size);
     ser.acc_m_s2.resize(rec.size);

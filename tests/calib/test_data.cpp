@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "handkin/calib/calibration.h"
@@ -88,6 +89,85 @@ std::size_t flat_samples(const CalibRecording& r) {
   std::size_t n = 0;
   for (const PhaseSpan& p : r.spans("flat")) n += p.end - p.begin;
   return n;
+}
+
+/// The hand IMU alone: gyroscope at 200 Hz with rate w(t), accelerometer (g along x) at 100 Hz
+/// on every other gyroscope instant; the odd gyroscope instants moved by jitter_s(i).
+template <typename Rate, typename Jitter>
+std::vector<ImuSample> hand_gyroscope(double duration_s, Rate w, Jitter jitter_s) {
+  std::vector<ImuSample> out;
+  const int n = static_cast<int>(std::lround(duration_s * 200.0));
+  for (int i = 0; i < n; ++i) {
+    ImuSample m;
+    const double t = i * 0.005 + (i % 2 == 1 ? jitter_s(i) : 0.0);
+    m.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    m.sensor = kHandSensor;
+    m.has_gyr = true;
+    m.gyr_rad_s = w(static_cast<double>(m.t_ns) * 1e-9, i);
+    if (i % 2 == 0) {
+      m.has_acc = true;
+      m.acc_m_s2 = Vec3d(9.81, 0.0, 0.0);
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+TEST(AngularAcceleration, TheCubicFilterIsExactForACubicAndFollowsTheTimestamps) {
+  // A rate that is a cubic in time on each axis, sampled at jittered instants: the fitted
+  // cubic's derivative is the rate's derivative at every grid point whose window is whole.
+  const auto w = [](double t, int) {
+    return Vec3d(0.3 + 2.0 * t - 1.5 * t * t + 0.4 * t * t * t, -1.0 + 0.5 * t * t * t,
+                 4.0 * t - 3.0 * t * t);
+  };
+  const auto dw = [](double t) {
+    return Vec3d(2.0 - 3.0 * t + 1.2 * t * t, 1.5 * t * t, 4.0 - 6.0 * t);
+  };
+  const auto jitter = [](int i) { return 1e-4 * std::sin(0.7 * i); };
+  io::RecordingMeta meta;
+  const CalibRecording r = make_recording(meta, hand_gyroscope(3.0, w, jitter), "cubic");
+  const SensorSeries& s = r.sensors[kHandSensor];
+  ASSERT_EQ(s.dgyr_rad_s2.size(), r.size);
+  double worst = 0.0;
+  for (std::size_t n = 4; n + 4 < r.size; ++n)
+    worst = std::max(worst, (s.dgyr_rad_s2[n] - dw(r.t0_s + n * r.dt_s)).norm());
+  EXPECT_LT(worst, 1e-6);
+  // The central difference (half window 1) is not exact for it where the jittered neighbours
+  // are not symmetric about the grid point.
+  DataOptions central;
+  central.angular_acc_half_window = 1;
+  const CalibRecording c = make_recording(meta, hand_gyroscope(3.0, w, jitter), "cubic", central);
+  double central_worst = 0.0;
+  for (std::size_t n = 4; n + 4 < c.size; ++n)
+    central_worst = std::max(
+        central_worst, (c.sensors[kHandSensor].dgyr_rad_s2[n] - dw(c.t0_s + n * c.dt_s)).norm());
+  EXPECT_GT(central_worst, 1e-3);
+}
+
+TEST(AngularAcceleration, TheCubicFilterHasLessThanHalfTheCentralDifferencesNoise) {
+  // White noise of sd sigma on a constant rate: on a uniform grid the half-window-4 cubic
+  // filter's sd is 0.338 sigma / dt, the central difference's 0.707 sigma / dt (ratio 0.478).
+  const double sigma = 0.01;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> gauss(0.0, sigma);
+  std::vector<Vec3d> noise(4000);
+  for (Vec3d& v : noise) v = Vec3d(gauss(rng), gauss(rng), gauss(rng));
+  const auto w = [&](double, int i) { return Vec3d(Vec3d(0.5, 0.0, -0.2) + noise[i]); };
+  const auto no_jitter = [](int) { return 0.0; };
+  io::RecordingMeta meta;
+  auto sd = [&](const DataOptions& o) {
+    const CalibRecording r = make_recording(meta, hand_gyroscope(20.0, w, no_jitter), "noise", o);
+    double ss = 0.0;
+    std::size_t count = 0;
+    for (std::size_t n = 4; n + 4 < r.size; ++n, count += 3)
+      ss += r.sensors[kHandSensor].dgyr_rad_s2[n].squaredNorm();
+    return std::sqrt(ss / static_cast<double>(count));
+  };
+  DataOptions central;
+  central.angular_acc_half_window = 1;
+  const double sd_cubic = sd(DataOptions{}), sd_central = sd(central);
+  EXPECT_NEAR(sd_central, 0.707 * sigma / 0.005, 0.05 * 0.707 * sigma / 0.005);
+  EXPECT_NEAR(sd_cubic / sd_central, 0.478, 0.05);
 }
 
 TEST(RestDetection, AChipWhoseRestIsOffGravityStillRests) {

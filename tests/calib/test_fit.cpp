@@ -392,11 +392,16 @@ TEST(RootCentres, ASlowlyTurningHandGetsNoHandOffset) {
 TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
   // SPEC §7's calibration as simulated (sensor errors, non-ideal joints) ends its free part
   // with a hand shake: the root joints' lever arms then see the root centres along and across
-  // the hand far better than the regression prior knows them (seed 2: sd 1.3-2.3 mm against
+  // the hand far better than the regression prior knows them (seed 2: sd 1.4-2.6 mm against
   // 3.4-7.6), the fit takes the accelerometer offsets for the biases (the hand's included) and
   // writes them, and the errors lie within 3 reported sd. (Without
   // the shake every sd stays at 0.9 of the prior or more, test
-  // Covariance.SystematicSensorErrorsAreInTheReportedSd.)
+  // Covariance.SystematicSensorErrorsAreInTheReportedSd.) The bound is 2/3 of the prior: since
+  // the angular acceleration is a cubic Savitzky-Golay derivative
+  // (DataOptions::angular_acc_half_window) its noise no longer counts as excitation, and the sd
+  // across the hand (z) reads 0.59-0.61 of the prior where it read 0.56-0.59 with the central
+  // difference, while the z errors of the ring and little MCP fell (−2.24 → −1.00 and −2.74 →
+  // −1.25 mm; index 0.64 → 0.70).
   const testing::SimulatedCalibration c =
       testing::simulated_calibration(2, [](const io::Phase&) { return false; });
   const HandModel m = fit({c.labelled}, FitOptions{});
@@ -436,7 +441,7 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
       EXPECT_LT(std::abs(err[i]), 3.0 * sd[i]) << finger_name(f) << " axis " << i;
       // Along the hand (y) and across it (z); the dorsal x's prior is narrow (2 mm) already.
       if (i > 0) {
-        EXPECT_LT(sd[i], 0.6 * prior[i]) << finger_name(f) << " axis " << i;
+        EXPECT_LT(sd[i], (2.0 / 3.0) * prior[i]) << finger_name(f) << " axis " << i;
       }
     }
   }

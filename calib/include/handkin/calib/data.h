@@ -4,7 +4,7 @@
 // Every sensor's gyroscope and accelerometer are linearly interpolated onto a common grid (the
 // accelerometer rate, 100 Hz in the paper's glove), in the IMU's own axes:
 //   gyr_rad_s[n]    angular velocity of the IMU w.r.t. G, rad/s, gyroscope bias removed
-//   dgyr_rad_s2[n]  its time derivative (central differences at the gyroscope rate), rad/s²
+//   dgyr_rad_s2[n]  its time derivative (cubic Savitzky-Golay over ±4 gyroscope samples), rad/s²
 //   acc_m_s2[n]     specific force, m/s² (+9.81 up at rest)
 //   mag_ut[n]       magnetic field, µT (only where the sensor carries a magnetometer)
 // The raw samples of each sensor are kept as well (intrinsics: rest bias, Allan variance, the
@@ -96,6 +96,11 @@ struct DataOptions {
   double flex_rate_rad_s = 1.0;
   double max_flex_gap_s = 0.6;  ///< ... lapses up to this long closed (the turn-arounds), ...
   double min_flex_s = 5.0;      ///< ... for at least this long: a flexion phase
+  /// Angular acceleration (dgyr_rad_s2): the derivative of a cubic fitted by least squares to
+  /// this many gyroscope samples on either side (1: the central difference). The lever-arm
+  /// costs multiply it by the joint centres, so its noise shrinks them (errors in the
+  /// regressor); docs/calibration.md, "Data".
+  int angular_acc_half_window = 4;
 };
 
 /// Builds the grid, removes the rest-phase gyroscope bias, and labels the phases. Throws
