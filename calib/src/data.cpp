@@ -32,10 +32,12 @@ bool interpolate(const RawChannel& ch, double t, std::size_t& cursor, Vec3d& out
 /// Angular acceleration from the gyroscope: at each sample the derivative at that sample of the
 /// cubic fitted by least squares to the samples within `half_window` of it on either side, on
 /// the channel's own instants (a cubic Savitzky-Golay derivative that follows the timestamps).
-/// Where the window holds fewer than 5 samples (half_window 1, the ends, gaps) it is the
-/// least-squares slope; half_window 1 is the central difference. On a uniform grid the
-/// half-window 4 filter is (86, −142, −193, −126, 0, 126, 193, 142, −86) / (1188 dt): its white
-/// noise is 0.34 σ / dt against the central difference's 0.71 σ / dt, and it is exact for cubics.
+/// Near a channel's ends the window is cut to the samples there are. Where it holds fewer than
+/// 5 samples (half_window 1, or a channel that short) it is the least-squares slope; half_window
+/// 1 is the central difference. Across a gap in the samples the window spans the gap, as the
+/// central difference did. On a uniform grid the half-window 4 filter is (86, −142, −193, −126,
+/// 0, 126, 193, 142, −86) / (1188 dt): its white noise is 0.34 σ / dt against the central
+/// difference's 0.71 σ / dt, and it is exact for cubics.
 RawChannel derivative(const RawChannel& ch, int half_window) {
   RawChannel d;
   d.t_s = ch.t_s;
