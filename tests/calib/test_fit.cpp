@@ -401,7 +401,7 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
   // (DataOptions::angular_acc_half_window) its noise no longer counts as excitation, and the sd
   // across the hand (z) reads 0.59-0.61 of the prior where it read 0.56-0.59 with the central
   // difference, while the z errors of the ring and little MCP fell (−2.24 → −1.00 and −2.74 →
-  // −1.25 mm; index 0.64 → 0.70).
+  // −1.25 mm; index 0.64 → 0.70), which the test asks for below.
   const testing::SimulatedCalibration c =
       testing::simulated_calibration(2, [](const io::Phase&) { return false; });
   const HandModel m = fit({c.labelled}, FitOptions{});
@@ -427,9 +427,12 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
   std::printf("accelerometer bias error median %.3f m/s^2, uncorrected %.3f\n", fitted[8],
               uncorrected[8]);
   EXPECT_LT(fitted[8], uncorrected[8]);
+  double z_ss = 0.0;  // the index, ring and little MCP centres across the hand
   for (Finger f : kAllFingers) {
     const Vec3d err = m.finger(f).root_centre_mm - c.sim.truth.finger(f).root_centre_mm;
     const Vec3d sd = *m.uncertainty->fingers[static_cast<int>(f)]->root_centre_mm;
+    if (f == Finger::kIndex || f == Finger::kRing || f == Finger::kLittle)
+      z_ss += err.z() * err.z();
     const Vec3d prior = root_centre_sd_mm(f, FitOptions{}.prior_dims);
     std::printf(
         "%s root centre error [%.2f %.2f %.2f] mm, sd [%.2f %.2f %.2f], prior sd "
@@ -445,6 +448,11 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
       }
     }
   }
+  // Across the hand the lever arms now place those three centres to 1.0 mm RMS (2.1 mm with the
+  // central difference's angular acceleration, whose noise shrank the lever arms).
+  const double z_rms = std::sqrt(z_ss / 3.0);
+  std::printf("index, ring, little MCP z error RMS %.2f mm\n", z_rms);
+  EXPECT_LT(z_rms, 1.5);
   std::printf("RMS |Gamma_H| %.1f s^-2\n", gamma);
 }
 
