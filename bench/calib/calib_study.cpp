@@ -15,6 +15,8 @@
 // --neighbour-tissue-sigma S: FitOptions::neighbour_tissue_sigma (0: the neighbour terms are not
 //   fitted).
 // --angular-acc-half-window H: DataOptions::angular_acc_half_window (1: the central difference).
+// --no-acc-scale: FitOptions::fit_acc_scale = false (the accelerometers' scale and misalignment
+//   not fitted).
 // --no-systematic: FitOptions::systematic_in_covariance = false (covariance of the noise alone).
 // --systematic-only bias|acc|gyr|tissue: that systematic term (with the bias term, which the
 // accelerometer offset's prior sets) and no other.
@@ -60,6 +62,10 @@ struct Errors {
   /// Accelerometer bias error per IMU (m/s², norm) and the true bias's norm (the error of
   /// leaving it uncorrected).
   std::vector<double> acc_bias, acc_bias_none;
+  /// Per finger IMU with a true accelerometer matrix T (truth.yaml): the error of the fitted
+  /// matrix's symmetric part, |sym(T_fit - T)| (Frobenius; T_fit = I where none is written), and
+  /// that of none, |sym(I - T)|.
+  std::vector<double> acc_sym, acc_sym_none;
   int within = 0, total = 0;
   /// Per parameter group and axis (rotations: right-perturbation axes, i.e. the IMU's for
   /// q_seg_imu; vectors: the model's axes): errors within 3 reported sd, and the ratio
@@ -106,6 +112,15 @@ void compare(const HandModel& fit, const HandModel& truth, Errors& e) {
                         : Vec3d::Zero();
     e.acc_bias.push_back((b - *in.acc_bias_m_s2).norm());
     e.acc_bias_none.push_back(in.acc_bias_m_s2->norm());
+    if (in.acc_scale_misalignment && s != kHandSensor) {
+      const Mat3d T = *in.acc_scale_misalignment;
+      const Mat3d Tf = it != fit.intrinsics.end() && it->second.acc_scale_misalignment
+                           ? *it->second.acc_scale_misalignment
+                           : Mat3d::Identity();
+      auto sym = [](const Mat3d& m) { return Mat3d(0.5 * (m + m.transpose())); };
+      e.acc_sym.push_back(sym(Tf - T).norm());
+      e.acc_sym_none.push_back(sym(Mat3d::Identity() - T).norm());
+    }
     if (g_detail) {
       // In the segment frame (x dorsal, y distal, z flexion axis).
       const Vec3d d = truth.q_seg_imu(s) * (b - *in.acc_bias_m_s2);
@@ -232,6 +247,11 @@ void print(const char* name, const Errors& e) {
         "| accelerometer bias error per IMU, norm (m/s²; uncorrected: %.3f / %.3f) | %.3f "
         "| %.3f |\n",
         median(e.acc_bias_none), worst(e.acc_bias_none), median(e.acc_bias), worst(e.acc_bias));
+  if (!e.acc_sym.empty())
+    std::printf(
+        "| accelerometer matrix error per finger IMU, symmetric part, Frobenius (uncorrected: "
+        "%.4f / %.4f) | %.4f | %.4f |\n",
+        median(e.acc_sym_none), worst(e.acc_sym_none), median(e.acc_sym), worst(e.acc_sym));
   std::printf("| fit CPU time per subject, one core (s) | %.2f | %.2f |\n", median(e.time_s),
               worst(e.time_s));
   if (!e.vectors.empty()) {
@@ -312,6 +332,7 @@ int main(int argc, char** argv) {
   bool pinch_roots = calib::FitOptions{}.pinch_root_centres;
   double full_bias_gamma = calib::FitOptions{}.full_bias_min_gamma_s2;
   bool no_phases = false, no_contacts = false;
+  bool fit_acc_scale = calib::FitOptions{}.fit_acc_scale;
   std::string only;  // one systematic term alone (the others' sd set to 0)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-noise") == 0) {
@@ -340,6 +361,8 @@ int main(int argc, char** argv) {
       acc_bias_full = true;
     } else if (std::strcmp(argv[i], "--no-phases") == 0) {
       no_phases = true;
+    } else if (std::strcmp(argv[i], "--no-acc-scale") == 0) {
+      fit_acc_scale = false;
     } else if (std::strcmp(argv[i], "--no-contacts") == 0) {
       no_contacts = true;
     } else if (std::strcmp(argv[i], "--full-bias-min-gamma") == 0 && i + 1 < argc) {
@@ -425,6 +448,7 @@ int main(int argc, char** argv) {
       fo.method = m == 0 ? calib::Method::kFunctional : calib::Method::kPaper;
       fo.acc_bias_sigma_m_s2 = acc_bias_sigma;
       fo.acc_bias_full_model = acc_bias_full;
+      fo.fit_acc_scale = fit_acc_scale;
       fo.neutral_sigma_deg = neutral_sigma;
       fo.pinch_root_centres = pinch_roots;
       fo.full_bias_min_gamma_s2 = full_bias_gamma;

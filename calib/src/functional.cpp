@@ -118,6 +118,21 @@ bool in_problem(const FunctionalParams& p, SensorId s) {
   return s == kHandSensor || p.has_finger[static_cast<int>(sensor_finger(s))];
 }
 
+/// Whether IMU s's accelerometer scale and misalignment S is fitted (given the full bias model
+/// and FitOptions::fit_acc_scale): every finger IMU without a bench matrix for its accelerometer.
+bool fits_acc_scale(const FunctionalParams& p, const FitOptions& o, SensorId s) {
+  if (s == kHandSensor || !in_problem(p, s)) return false;
+  const auto it = o.chips.find(s);
+  return it == o.chips.end() || !it->second.acc_scale_misalignment;
+}
+
+/// I + S for the 6 numbers of S (sym_corrected in costs.h).
+Mat3d acc_correction(const Eigen::Matrix<double, 6, 1>& v) {
+  Mat3d T;
+  T << 1 + v[0], v[3], v[4], v[3], 1 + v[1], v[5], v[4], v[5], 1 + v[2];
+  return T;
+}
+
 /// Per-joint standard deviations of the two data residual kinds.
 struct Sigmas {
   std::array<double, kNumJoints> hinge{}, lever{}, universal{};
@@ -143,6 +158,8 @@ struct Refinement {
   /// Constant zero offsets where the accelerometer bias does not enter (two: a residual may not
   /// take one block twice).
   std::array<Vec3d, 2> zero_bias{Vec3d::Zero(), Vec3d::Zero()};
+  /// Each finger IMU's accelerometer scale and misalignment S is fitted (fits_acc_scale).
+  bool fit_sym = false;
   std::vector<double*> blocks;  ///< every parameter block, for the covariance
   std::vector<int> block_sizes;
 
@@ -171,6 +188,7 @@ struct Refinement {
       problem.AddParameterBlock(z.data(), 3);
       problem.SetParameterBlockConstant(z.data());
     }
+    fit_sym = full_bias && o.fit_acc_scale && o.acc_scale_sd > 0;
     add_block(&p.L, 1);
     add_block(&p.B, 1);
     problem.AddResidualBlock(
@@ -192,6 +210,16 @@ struct Refinement {
                                  p.acc_bias[s].data());
       else
         problem.SetParameterBlockConstant(p.acc_bias[s].data());
+      if (fit_sym) {
+        add_block(p.acc_sym[s].data(), 6);
+        if (!fits_acc_scale(p, o, s)) {
+          problem.SetParameterBlockConstant(p.acc_sym[s].data());
+          continue;
+        }
+        problem.AddResidualBlock(
+            AccScalePrior::Create(o.acc_scale_sd, o.acc_misalignment_sd_rad / std::sqrt(2.0)),
+            nullptr, p.acc_sym[s].data());
+      }
     }
     if (!p.middle_defines_y) {
       add_block(p.y_ref.data(), 3);
@@ -303,11 +331,19 @@ struct Refinement {
         // turns too slowly to tell an offset from the root centre).
         const bool root_no_bias = k == 0 && !full_bias;
         for (const LeverSample& l : J.lever)
-          lever_ids[i].push_back(problem.AddResidualBlock(
-              LeverArmCost::Create(l.a_p, l.G_p, l.a_c, l.G_c, sig.lever[i]),
-              new ceres::CauchyLoss(o.robust_scale_sigma), p.c_p[i].data(), p.c_c[i].data(),
-              root_no_bias ? zero_bias[0].data() : p.acc_bias[par].data(),
-              root_no_bias ? zero_bias[1].data() : p.acc_bias[ch].data()));
+          lever_ids[i].push_back(
+              fit_sym && !root_no_bias
+                  ? problem.AddResidualBlock(
+                        LeverArmScaledCost::Create(l.a_p, l.G_p, l.a_c, l.G_c, sig.lever[i]),
+                        new ceres::CauchyLoss(o.robust_scale_sigma), p.c_p[i].data(),
+                        p.c_c[i].data(), p.acc_bias[par].data(), p.acc_bias[ch].data(),
+                        p.acc_sym[par].data(), p.acc_sym[ch].data())
+                  : problem.AddResidualBlock(
+                        LeverArmCost::Create(l.a_p, l.G_p, l.a_c, l.G_c, sig.lever[i]),
+                        new ceres::CauchyLoss(o.robust_scale_sigma), p.c_p[i].data(),
+                        p.c_c[i].data(),
+                        root_no_bias ? zero_bias[0].data() : p.acc_bias[par].data(),
+                        root_no_bias ? zero_bias[1].data() : p.acc_bias[ch].data()));
         (void)par;
         (void)ch;
         {
@@ -724,7 +760,8 @@ struct Derived {
 
 /// The model quantities that get a standard deviation, as one vector: hand rotation (3), then
 /// per finger: root centre (3) and per segment q_seg_imu (3), p_seg_imu (3), next_centre (3),
-/// q_neutral (3), then the accelerometer bias of every IMU in the fit (3, m/s²). Rotations are
+/// q_neutral (3), then the accelerometer bias of every IMU in the fit (3, m/s²), then its
+/// accelerometer's S (6, dimensionless; 0 where not fitted). Rotations are
 /// right-perturbation rotation vectors relative to `ref`, degrees.
 std::vector<double> derived_vector(const FunctionalParams& p, const HandModel& ref) {
   const HandModel m = assemble_model(p);
@@ -751,6 +788,9 @@ std::vector<double> derived_vector(const FunctionalParams& p, const HandModel& r
   }
   for (SensorId s = 0; s < kNumSensors; ++s)
     if (in_problem(p, s)) push_vec(p.acc_bias[s]);
+  for (SensorId s = 0; s < kNumSensors; ++s)
+    if (in_problem(p, s))
+      for (int i = 0; i < 6; ++i) v.push_back(p.acc_sym[s][i]);
   return v;
 }
 
@@ -1261,6 +1301,49 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
                                 "the hand IMU's from the root centres (RMS |Gamma_H| " +
                                     fmt(gamma_rms, 1) + " s^-2)") +
                   "; each IMU's verdict under intrinsics.<sensor>.acc_bias_m_s2");
+    // Accelerometer scale and misalignment (fits_acc_scale): T = I + S into the model and the
+    // bias into the raw axes (corrected = T (raw - bias), so bias = T⁻¹ b).
+    const bool sym = full_bias && o.fit_acc_scale && o.acc_scale_sd > 0;
+    const double mis_prior = o.acc_misalignment_sd_rad / std::sqrt(2.0);
+    for (SensorId s = 0; s < kNumSensors; ++s) {
+      if (!in_problem(p, s)) continue;
+      const int a0 = at;
+      if (have_cov) at += 6;
+      if (!sym) continue;
+      const std::string path = "intrinsics." + sensor_name(s) + ".acc_scale_misalignment";
+      if (!fits_acc_scale(p, o, s)) continue;
+      const Mat3d T = acc_correction(p.acc_sym[s]);
+      const Mat3d Tinv = T.inverse();
+      model.intrinsics[s].acc_scale_misalignment = T;
+      model.intrinsics[s].acc_bias_m_s2 = Vec3d(Tinv * p.acc_bias[s]);
+      if (!have_cov) {
+        verdict(path, Verdict::kWeak, "no sd: the covariance is rank-deficient");
+        continue;
+      }
+      const auto it = unc.intrinsics.find(s);
+      if (it != unc.intrinsics.end() && it->second.acc_bias_m_s2) {
+        const Vec3d sd = *it->second.acc_bias_m_s2;
+        const Mat3d c = Tinv * sd.cwiseAbs2().asDiagonal() * Tinv.transpose();
+        it->second.acc_bias_m_s2 = Vec3d(c.diagonal().cwiseSqrt());
+      }
+      const Vec3d sd_scale = noise_sd.segment<3>(a0), sd_mis = noise_sd.segment<3>(a0 + 3);
+      const double ratio =
+          std::max(sd_scale.maxCoeff() / o.acc_scale_sd, sd_mis.maxCoeff() / mis_prior);
+      const std::string sds = "sd of the scale factors [" + fmt(sd_scale[0], 4) + ", " +
+                              fmt(sd_scale[1], 4) + ", " + fmt(sd_scale[2], 4) + "] (prior " +
+                              fmt(o.acc_scale_sd, 4) + "), off the diagonal [" + fmt(sd_mis[0], 4) +
+                              ", " + fmt(sd_mis[1], 4) + ", " + fmt(sd_mis[2], 4) + "] (prior " +
+                              fmt(mis_prior, 4) +
+                              "); the symmetric part only (the norms of the lever arms do not see "
+                              "a rotation of the axes)";
+      if (ratio > o.not_excited_ratio)
+        verdict(path, Verdict::kNotExcited,
+                "the IMU did not turn enough against gravity and its neighbours: " + sds);
+      else if (ratio > o.weak_ratio)
+        verdict(path, Verdict::kWeak, "little beyond the prior in some entry: " + sds);
+      else
+        verdict(path, Verdict::kIdentified, sds);
+    }
   }
   if (have_cov) model.uncertainty = unc;
   model.fit = report;

@@ -91,7 +91,11 @@ TEST(ChipCalibration, IdentityMatricesChangeNothingButTheMatricesWritten) {
   const CalibRecording rec = make_recording(sr.meta, sr.samples, "sim");
   FitOptions fo;
   fo.acc_bias_full_model = true;  // the accelerometer bias is written too
-  const HandModel m0 = fit({rec}, fo);
+  // A chip with a bench matrix gets no fitted scale (FitOptions::fit_acc_scale): the fit without
+  // chips to compare with does not fit it either.
+  FitOptions no_scale = fo;
+  no_scale.fit_acc_scale = false;
+  const HandModel m0 = fit({rec}, no_scale);
   std::map<SensorId, ImuIntrinsics> chips;
   for (SensorId s = 0; s < kNumSensors; ++s) {
     if (!rec.has_sensor(s)) continue;
@@ -148,7 +152,10 @@ TEST(ChipCalibration, TruthMatricesGiveTheRawFrameGyroscopeBias) {
     ASSERT_TRUE(b.gyr_scale_misalignment && b.acc_scale_misalignment);
     EXPECT_EQ(*b.gyr_scale_misalignment, *t.gyr_scale_misalignment);
     EXPECT_EQ(*b.acc_scale_misalignment, *t.acc_scale_misalignment);
-    EXPECT_FALSE(a.gyr_scale_misalignment || a.acc_scale_misalignment);
+    // Without chips the fit writes no gyroscope matrix, and an accelerometer matrix (its fitted
+    // scale and misalignment, FitOptions::fit_acc_scale) for the finger IMUs only.
+    EXPECT_FALSE(a.gyr_scale_misalignment);
+    EXPECT_EQ(a.acc_scale_misalignment.has_value(), s != kHandSensor) << sensor_name(s);
     const double e0 = (*a.gyr_bias_rad_s - *t.gyr_bias_rad_s).norm();
     const double e1 = (*b.gyr_bias_rad_s - *t.gyr_bias_rad_s).norm();
     worst0 = std::max(worst0, e0);

@@ -94,6 +94,13 @@ TEST_P(CostGradients, MatchNumericalDifferences) {
   const Mat3d Gc = LeverArmCost::lever_matrix(rnd(rng, 3.0), rnd(rng, 20.0));
   check(LeverArmCost::Create(rnd(rng, 9.0), Gp, rnd(rng, 9.0), Gc, 0.2),
         {cp.data(), cc.data(), bp.data(), bc.data()}, {nullptr, nullptr, nullptr, nullptr});
+  Eigen::Matrix<double, 6, 1> sp, sc;
+  sp << rnd(rng, 0.01), rnd(rng, 0.006);
+  sc << rnd(rng, 0.01), rnd(rng, 0.006);
+  check(LeverArmScaledCost::Create(rnd(rng, 9.0), Gp, rnd(rng, 9.0), Gc, 0.2),
+        {cp.data(), cc.data(), bp.data(), bc.data(), sp.data(), sc.data()},
+        {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr});
+  check(AccScalePrior::Create(0.01, 0.006), {sp.data()}, {nullptr});
   check(AxisOffsetPrior::Create(3.0), {cc.data(), jc.data(), x.data()}, {nullptr, sphere, sphere});
   check(SegmentLengthPrior::Create(0.245, 2.3), {cp.data(), cc.data(), &L},
         {nullptr, nullptr, nullptr});
@@ -338,6 +345,33 @@ TEST(Costs, LeverArmResidualVanishesAtTheJointCentre) {
     cb->Evaluate(bs, &r, nullptr);
     EXPECT_LT(std::abs(r), 1e-12);
     cb->Evaluate(ps, &r, nullptr);
+    EXPECT_GT(std::abs(r), 1e-4);
+    // Accelerometers with a symmetric scale/misalignment error too, raw = C a + b: the scaled
+    // residual vanishes with S = C⁻¹ - I and the bias in corrected units C⁻¹ b, not with S = 0.
+    auto sym6 = [](const Mat3d& m) {
+      Eigen::Matrix<double, 6, 1> v;
+      v << m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2);
+      return v;
+    };
+    Mat3d Ep = Mat3d::Zero(), Ec = Mat3d::Zero();
+    for (int a = 0; a < 3; ++a)
+      for (int b = a; b < 3; ++b) {
+        Ep(a, b) = Ep(b, a) = a == b ? 0.02 * (rng() % 2 ? 1 : -1) : 0.01;
+        Ec(a, b) = Ec(b, a) = a == b ? -0.015 : 0.008 * (rng() % 2 ? 1 : -1);
+      }
+    const Mat3d Cp = Mat3d::Identity() + Ep, Cc = Mat3d::Identity() + Ec;
+    const Mat3d Tp = Cp.inverse(), Tc = Cc.inverse();
+    Eigen::Matrix<double, 6, 1> sp = sym6(Tp - Mat3d::Identity()),
+                                sc = sym6(Tc - Mat3d::Identity()), s0;
+    s0.setZero();
+    Vec3d bps = Tp * b_p, bcs = Tc * b_c;
+    std::unique_ptr<ceres::CostFunction> cs(
+        LeverArmScaledCost::Create(Cp * a_p + b_p, Gp, Cc * a_c + b_c, Gc, 1.0));
+    const double* ss[6] = {cp.data(), cc.data(), bps.data(), bcs.data(), sp.data(), sc.data()};
+    cs->Evaluate(ss, &r, nullptr);
+    EXPECT_LT(std::abs(r), 1e-12);
+    const double* s0s[6] = {cp.data(), cc.data(), bps.data(), bcs.data(), s0.data(), s0.data()};
+    cs->Evaluate(s0s, &r, nullptr);
     EXPECT_GT(std::abs(r), 1e-4);
   }
 }

@@ -151,6 +151,9 @@ TEST(AccelerometerBias, RecoveredOnExactData) {
   const CalibRecording rec = testing::synthetic_recording(truth, o);
   FitOptions fo;
   fo.acc_bias_full_model = true;
+  // Accelerometers whose only error is a bias: their scale is not fitted (fit_acc_scale), which
+  // on this motion trades against the bias (worst bias error 0.03 m/s² with it).
+  fo.fit_acc_scale = false;
   const HandModel m = fit({rec}, fo);
   double worst_bias = 0.0, worst_rot = 0.0, largest = 0.0;
   for (const auto& [s, in] : truth.intrinsics) {
@@ -371,6 +374,64 @@ double reported_gamma_rms(const HandModel& m) {
   return at == std::string::npos ? -1.0 : std::atof(v->reason.c_str() + at + 14);
 }
 
+TEST(AccelerometerScale, TheFitWritesMatricesNearerTheChipsThanNone) {
+  // SPEC §7's calibration as simulated (every chip with 1 % scale and 0.5° misalignment errors):
+  // in the full bias model the fit also takes each finger IMU's accelerometer scale and
+  // misalignment, the symmetric part S of its correction, and writes T = I + S with the bias in
+  // the raw axes (corrected = T (raw - bias)). The written matrices are nearer the chips' than
+  // the identity is, every finger IMU has its verdict, the hand IMU gets none, and the IMU
+  // positions come out nearer the truth than without S.
+  const testing::SimulatedCalibration c =
+      testing::simulated_calibration(2, [](const io::Phase&) { return false; });
+  const HandModel m = fit({c.labelled}, FitOptions{});
+  FitOptions off;
+  off.fit_acc_scale = false;
+  off.uncertainty = false;
+  const HandModel m0 = fit({c.labelled}, off);
+  auto sym = [](const Mat3d& a) { return Mat3d(0.5 * (a + a.transpose())); };
+  std::vector<double> fitted, none, bias, bias0;
+  for (const auto& [s, t] : c.sim.truth.intrinsics) {
+    ASSERT_TRUE(t.acc_scale_misalignment && t.acc_bias_m_s2) << sensor_name(s);
+    ASSERT_TRUE(m.intrinsics.count(s) && m0.intrinsics.count(s)) << sensor_name(s);
+    const ImuIntrinsics& in = m.intrinsics.at(s);
+    if (s == kHandSensor) {
+      EXPECT_FALSE(in.acc_scale_misalignment);
+      EXPECT_EQ(find_verdict(m, "intrinsics.hand.acc_scale_misalignment"), nullptr);
+      continue;
+    }
+    ASSERT_TRUE(in.acc_scale_misalignment && in.acc_bias_m_s2) << sensor_name(s);
+    EXPECT_TRUE(in.acc_scale_misalignment->isApprox(in.acc_scale_misalignment->transpose()));
+    fitted.push_back(sym(*in.acc_scale_misalignment - *t.acc_scale_misalignment).norm());
+    none.push_back(sym(Mat3d::Identity() - *t.acc_scale_misalignment).norm());
+    bias.push_back((*in.acc_bias_m_s2 - *t.acc_bias_m_s2).norm());
+    bias0.push_back((*m0.intrinsics.at(s).acc_bias_m_s2 - *t.acc_bias_m_s2).norm());
+    EXPECT_NE(find_verdict(m, "intrinsics." + sensor_name(s) + ".acc_scale_misalignment"), nullptr)
+        << sensor_name(s);
+  }
+  ASSERT_EQ(fitted.size(), 15u);
+  std::vector<double> p, p0;
+  for (Finger f : kAllFingers)
+    for (int k = 0; k < kSegmentsPerFinger; ++k) {
+      const Vec3d t = c.sim.truth.finger(f).segments[k].p_seg_imu_mm;
+      p.push_back((m.finger(f).segments[k].p_seg_imu_mm - t).norm());
+      p0.push_back((m0.finger(f).segments[k].p_seg_imu_mm - t).norm());
+    }
+  auto median_of = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  const double mf = median_of(fitted), mn = median_of(none), mb = median_of(bias),
+               mb0 = median_of(bias0), mp = median_of(p), mp0 = median_of(p0);
+  std::printf(
+      "accelerometer matrix error median %.4f (identity %.4f); bias error median %.3f m/s^2 "
+      "(%.3f without S); p_seg_imu error median %.2f mm (%.2f without S)\n",
+      mf, mn, mb, mb0, mp, mp0);
+  EXPECT_LT(mf, mn);
+  EXPECT_LT(mb, mb0);
+  EXPECT_LT(mp, mp0);
+}
+
 TEST(RootCentres, ASlowlyTurningHandGetsNoHandOffset) {
   // The synthetic recording's hand turns at 0.2-0.4 Hz: too slowly for the root lever arms to
   // tell the hand accelerometer's bias from the root centres, so the nuisance mode is kept (no
@@ -402,9 +463,15 @@ TEST(RootCentres, TheHandShakeLetsTheLeverArmsPlaceThem) {
   // across the hand (z) reads 0.59-0.61 of the prior where it read 0.56-0.59 with the central
   // difference, while the z errors of the ring and little MCP fell (−2.24 → −1.00 and −2.74 →
   // −1.25 mm; index 0.64 → 0.70), which the test asks for below.
+  // The accelerometers' scale and misalignment are not fitted here (FitOptions::fit_acc_scale;
+  // test AccelerometerScale.TheFitWritesMatricesNearerTheChipsThanNone): with those six more
+  // parameters per IMU the root centres' sd rise to 0.70 of the prior along the middle MCP's y
+  // (the errors stay within 3 sd) and the bound is about the shake, not about them.
   const testing::SimulatedCalibration c =
       testing::simulated_calibration(2, [](const io::Phase&) { return false; });
-  const HandModel m = fit({c.labelled}, FitOptions{});
+  FitOptions fo;
+  fo.fit_acc_scale = false;
+  const HandModel m = fit({c.labelled}, fo);
   ASSERT_TRUE(m.fit && m.uncertainty);
   const double gamma = reported_gamma_rms(m);
   EXPECT_GT(gamma, FitOptions{}.full_bias_min_gamma_s2);

@@ -78,6 +78,15 @@ struct FitOptions {
   /// differentiated gyroscope's noise (the full model then drags the root centres by 5-20 mm:
   /// docs/calibration.md, "Root centres: the hand shake"). A negative value: never.
   double full_bias_min_gamma_s2 = 10.0;
+  /// In the full bias model, also fit each finger IMU's accelerometer scale and misalignment:
+  /// the symmetric part S of its correction, (I + S) a - b in every lever arm
+  /// (LeverArmScaledCost; prior acc_scale_sd on the scale factors, acc_misalignment_sd_rad / √2
+  /// off the diagonal), written to the model as acc_scale_misalignment = I + S with the bias in
+  /// the raw axes. Not the hand IMU's (it traded against the root centres) nor a chip with a
+  /// bench matrix (FitOptions::chips). Measured on the simulated study (seeds 1-15): p_seg_imu
+  /// 2.12 → 1.66 mm, MCP/CMC centres 2.56 → 2.30 mm, lengths 0.98 → 0.90 mm, the fingertips end
+  /// to end 5.1 → 4.1 mm (docs/calibration.md, "The accelerometers' scale and misalignment").
+  bool fit_acc_scale = true;
   /// Lever-arm residual (LeverArmCost), m/s².
   double lever_sigma_m_s2 = 0.2;
   /// IMU origin off the plane of its hinge, mm (AxisOffsetPrior; MountingPrior's z).

@@ -461,6 +461,69 @@ struct LeverArmCost {
   double s_;
 };
 
+/// (I + S) a for the symmetric S = [s0 s3 s4; s3 s1 s5; s4 s5 s2].
+template <typename T>
+Vec3<T> sym_corrected(const T* s, const Vec3<T>& a) {
+  return Vec3<T>(a[0] + s[0] * a[0] + s[3] * a[1] + s[4] * a[2],
+                 a[1] + s[3] * a[0] + s[1] * a[1] + s[5] * a[2],
+                 a[2] + s[4] * a[0] + s[5] * a[1] + s[2] * a[2]);
+}
+
+/* LeverArmCost with each accelerometer's scale and misalignment, the symmetric part S of its
+ * correction (6 numbers, see sym_corrected): the specific force is (I + S) a - b,
+ *
+ *   r = ( |(I + S_p) a_p - b_p + Γ_p c_p| - |(I + S_c) a_c - b_c + Γ_c c_c| ) / σ.
+ *
+ * A chip's response raw = C a + b has C = I + E with E ≈ 1 % scale and 0.5° misalignment; its
+ * correction C⁻¹ ≈ I - E. The norms do not see the antisymmetric part of E (a rotation of the
+ * accelerometer's axes, |R v| = |v|) to first order, hence only S. Where the IMUs turn against
+ * gravity and against each other, (I + S) a sweeps directions that a constant b cannot mimic,
+ * and S and b separate (FitOptions::acc_scale_sigma).
+ */
+struct LeverArmScaledCost {
+  LeverArmScaledCost(const Vec3d& a_p, const Mat3d& G_p, const Vec3d& a_c, const Mat3d& G_c,
+                     double sigma_m_s2)
+      : a_p_(a_p), a_c_(a_c), G_p_(G_p), G_c_(G_c), s_(sigma_m_s2) {}
+  template <typename T>
+  bool operator()(const T* c_p, const T* c_c, const T* b_p, const T* b_c, const T* s_p,
+                  const T* s_c, T* r) const {
+    const Eigen::Map<const Vec3<T>> cp(c_p), cc(c_c), bp(b_p), bc(b_c);
+    const Vec3<T> ep = sym_corrected<T>(s_p, a_p_.cast<T>()) - bp + G_p_.cast<T>() * (T(1e-3) * cp);
+    const Vec3<T> ec = sym_corrected<T>(s_c, a_c_.cast<T>()) - bc + G_c_.cast<T>() * (T(1e-3) * cc);
+    r[0] = (ep.norm() - ec.norm()) / T(s_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Vec3d& a_p, const Mat3d& G_p, const Vec3d& a_c,
+                                     const Mat3d& G_c, double sigma_m_s2) {
+    return new ceres::AutoDiffCostFunction<LeverArmScaledCost, 1, 3, 3, 3, 3, 6, 6>(
+        new LeverArmScaledCost(a_p, G_p, a_c, G_c, sigma_m_s2));
+  }
+  Vec3d a_p_, a_c_;
+  Mat3d G_p_, G_c_;
+  double s_;
+};
+
+/* Population prior of one accelerometer's S (LeverArmScaledCost): σ_scale on the diagonal (the
+ * scale factors), σ_mis off it (half the sum of two cross-axis terms, so the misalignment's sd
+ * over √2):
+ *
+ *   r = [s0 s1 s2] / σ_scale, [s3 s4 s5] / σ_mis          (6 residuals)
+ */
+struct AccScalePrior {
+  AccScalePrior(double scale_sigma, double mis_sigma) : ss_(scale_sigma), sm_(mis_sigma) {}
+  template <typename T>
+  bool operator()(const T* s, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = s[i] / T(ss_);
+    for (int i = 3; i < 6; ++i) r[i] = s[i] / T(sm_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double scale_sigma, double mis_sigma) {
+    return new ceres::AutoDiffCostFunction<AccScalePrior, 6, 6>(
+        new AccScalePrior(scale_sigma, mis_sigma));
+  }
+  double ss_, sm_;
+};
+
 /* Where along a hinge axis the centre lies is not observable from the hinge's own motion; the
  * glove's boards sit on the dorsal midline of the segment, so the IMU origin is taken to lie in
  * the plane through the joint centre perpendicular to the axis, within σ:

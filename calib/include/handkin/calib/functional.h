@@ -55,6 +55,14 @@ struct FunctionalParams {
   /// Accelerometer bias of each IMU (m/s², IMU axes; corrected specific force a - b), fitted in
   /// the joint refinement (FlatUpCost, LeverArmCost, AccBiasPrior), 0 before.
   std::array<Vec3d, kNumSensors> acc_bias = zero_vec3s<kNumSensors>();
+  /// Symmetric part of each accelerometer's scale/misalignment error (S, IMU axes; corrected
+  /// specific force (I + S) a - b; [S00 S11 S22 S01 S02 S12]), 0 unless fitted
+  /// (FitOptions::acc_scale_sigma).
+  std::array<Eigen::Matrix<double, 6, 1>, kNumSensors> acc_sym = [] {
+    std::array<Eigen::Matrix<double, 6, 1>, kNumSensors> a;
+    for (auto& v : a) v.setZero();
+    return a;
+  }();
   double L = 190.0, B = 85.0;
   /// Direction that fixes H's y in the hand IMU when the middle finger is absent (constant).
   Vec3d y_ref = Vec3d::UnitY();
