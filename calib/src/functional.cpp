@@ -118,8 +118,14 @@ bool in_problem(const FunctionalParams& p, SensorId s) {
   return s == kHandSensor || p.has_finger[static_cast<int>(sensor_finger(s))];
 }
 
-/// Whether IMU s's accelerometer scale and misalignment S is fitted (given the full bias model
-/// and FitOptions::fit_acc_scale): every finger IMU without a bench matrix for its accelerometer.
+/// Whether the refinement fits the accelerometers' scale and misalignment S at all: in the full
+/// bias model, where FitOptions::fit_acc_scale asks for it.
+bool acc_scale_in_fit(const FitOptions& o, bool full_bias) {
+  return full_bias && o.fit_acc_scale && o.acc_scale_sd > 0;
+}
+
+/// Whether IMU s's S is fitted (given acc_scale_in_fit): every finger IMU without a bench matrix
+/// for its accelerometer.
 bool fits_acc_scale(const FunctionalParams& p, const FitOptions& o, SensorId s) {
   if (s == kHandSensor || !in_problem(p, s)) return false;
   const auto it = o.chips.find(s);
@@ -188,7 +194,7 @@ struct Refinement {
       problem.AddParameterBlock(z.data(), 3);
       problem.SetParameterBlockConstant(z.data());
     }
-    fit_sym = full_bias && o.fit_acc_scale && o.acc_scale_sd > 0;
+    fit_sym = acc_scale_in_fit(o, full_bias);
     add_block(&p.L, 1);
     add_block(&p.B, 1);
     problem.AddResidualBlock(
@@ -1303,15 +1309,14 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
                   "; each IMU's verdict under intrinsics.<sensor>.acc_bias_m_s2");
     // Accelerometer scale and misalignment (fits_acc_scale): T = I + S into the model and the
     // bias into the raw axes (corrected = T (raw - bias), so bias = T⁻¹ b).
-    const bool sym = full_bias && o.fit_acc_scale && o.acc_scale_sd > 0;
+    const bool sym = acc_scale_in_fit(o, full_bias);
     const double mis_prior = o.acc_misalignment_sd_rad / std::sqrt(2.0);
     for (SensorId s = 0; s < kNumSensors; ++s) {
       if (!in_problem(p, s)) continue;
       const int a0 = at;
       if (have_cov) at += 6;
-      if (!sym) continue;
+      if (!sym || !fits_acc_scale(p, o, s)) continue;
       const std::string path = "intrinsics." + sensor_name(s) + ".acc_scale_misalignment";
-      if (!fits_acc_scale(p, o, s)) continue;
       const Mat3d T = acc_correction(p.acc_sym[s]);
       const Mat3d Tinv = T.inverse();
       model.intrinsics[s].acc_scale_misalignment = T;
