@@ -44,6 +44,7 @@ function(handkin_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(${name} PRIVATE
     HANDKIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HANDKIN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

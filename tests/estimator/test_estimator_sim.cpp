@@ -15,6 +15,7 @@
 #include "handkin/io/table_csv.h"
 #include "handkin/sim/simulator.h"
 #include "synthetic_motion.h"
+#include "temp_dir.h"
 
 namespace handkin {
 namespace {
@@ -150,9 +151,7 @@ TEST(RunRecording, FileOutputEqualsTheLibraryApi) {
   o.seed = 5;
   o.duration_s = 2.0;
   const sim::SimRecording rec = sim::simulate(o);
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("handkin_test_estimator_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+  const test::ScopedTempDir dir("handkin_test_estimator");
   std::filesystem::create_directories(dir / "rec");
   io::write_recording_meta(rec.meta, dir / "rec" / "recording.yaml");
   {

@@ -16,22 +16,18 @@
 #include "handkin/io/recording.h"
 #include "handkin/io/table_csv.h"
 #include "handkin/model/anthropometry.h"
+#include "temp_dir.h"
 
 namespace handkin::eval {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of its own per test and process (ctest runs the tests of this program in parallel).
-fs::path temp_dir(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d =
-      fs::temp_directory_path() / ("handkin_test_batch_" + std::string(info->name()) + "_" + name +
-                                   "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+/// A folder of its own per test and process, removed at the end of the test (ctest runs the
+/// tests of this program in parallel).
+struct TempDir : test::ScopedTempDir {
+  explicit TempDir(const std::string& name) : ScopedTempDir("handkin_test_batch", name) {}
+};
 
 HandModel truth_model() {
   HandModel m = anthropometric_model(Side::kLeft, HandDimensions{}, 0b00011);
@@ -109,8 +105,8 @@ entries:
 )";
 }
 
-fs::path make_tree() {
-  const fs::path root = temp_dir("tree");
+/// Two subjects' recordings under `root`, one of them broken.
+void make_tree(const fs::path& root) {
   for (const std::string s : {"s01", "s02"}) {
     write_rec(root / s / "calibration", "calibration", s);
     write_rec(root / s / "flexion", "flexion", s);
@@ -121,7 +117,6 @@ fs::path make_tree() {
   fs::copy_file(root / "s02" / "flexion" / "imu.csv", root / "s02" / "broken" / "imu.csv");
   std::ofstream(root / "s02" / "broken" / "recording.yaml")
       << "format: handkin-recording/1\nside: up\n";
-  return root;
 }
 
 const ResultRow* find_row(const Results& r, const std::string& entry, const std::string& rec,
@@ -183,7 +178,8 @@ TEST(Shard, EveryEntryInExactlyOneShard) {
 }
 
 TEST(Batch, ScoresEveryEntryAndIsolatesFailures) {
-  const fs::path root = make_tree();
+  const TempDir root("tree");
+  make_tree(root);
   std::ofstream(root / "manifest.yaml") << manifest_text();
   const Manifest m = read_manifest(root / "manifest.yaml");
   BatchOptions opt;
@@ -248,7 +244,8 @@ TEST(Batch, ScoresEveryEntryAndIsolatesFailures) {
 }
 
 TEST(Batch, TreeGroupsBySubjectWithCalibrationFittingTheModel) {
-  const fs::path root = make_tree();
+  const TempDir root("tree");
+  make_tree(root);
   fs::remove_all(root / "s02" / "broken");
   const Manifest m = manifest_from_tree(root, {"functional", "truth"});
   ASSERT_EQ(m.entries.size(), 4u);

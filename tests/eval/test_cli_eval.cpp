@@ -7,7 +7,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
+#include <system_error>
+
+#include "temp_dir.h"
 
 namespace {
 
@@ -28,6 +32,9 @@ CliRun run(const std::string& args) {
   std::ifstream in(err);
   std::stringstream ss;
   ss << in.rdbuf();
+  in.close();
+  std::error_code ec;
+  fs::remove(err, ec);
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
 }
 
@@ -35,14 +42,12 @@ class CliEval : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!fs::exists(kHandkin)) GTEST_SKIP() << "handkin not built at " << kHandkin;
-    // A folder of its own per test and process (ctest runs the tests in parallel).
-    dir_ = fs::temp_directory_path() /
-           ("handkin_test_cli_eval_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    // A folder of its own per test and process (ctest runs the tests in parallel), removed at
+    // the end of the test.
+    tmp_ = std::make_unique<handkin::test::ScopedTempDir>("handkin_test_cli_eval");
+    dir_ = tmp_->path();
   }
+  std::unique_ptr<handkin::test::ScopedTempDir> tmp_;
   fs::path dir_;
 };
 

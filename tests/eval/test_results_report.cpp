@@ -13,20 +13,18 @@
 #include "handkin/io/errors.h"
 #include "handkin/model/anthropometry.h"
 #include "handkin/model/kinematics.h"
+#include "temp_dir.h"
 
 namespace handkin::eval {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of its own per test and process (ctest runs the tests of this program in parallel).
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("handkin_test_eval_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+/// A folder of its own per test and process, removed at the end of the test (ctest runs the
+/// tests of this program in parallel).
+struct TempDir : test::ScopedTempDir {
+  explicit TempDir(const std::string& name) : ScopedTempDir("handkin_test_eval", name) {}
+};
 
 Results sample_results() {
   Results r;
@@ -64,7 +62,7 @@ Results sample_results() {
 }
 
 TEST(Results, CsvRoundTripKeepsEveryField) {
-  const auto dir = temp_dir("roundtrip");
+  const TempDir dir("roundtrip");
   const Results r = sample_results();
   write_results(r, dir);
   const Results back = read_results(dir);
@@ -81,7 +79,7 @@ TEST(Results, CsvRoundTripKeepsEveryField) {
 }
 
 TEST(Results, BadFilesAreInputErrorsNamingFileAndLine) {
-  const auto dir = temp_dir("bad");
+  const TempDir dir("bad");
   write_results(sample_results(), dir);
   {
     std::ofstream f(dir / "results.csv", std::ios::app);
@@ -94,11 +92,11 @@ TEST(Results, BadFilesAreInputErrorsNamingFileAndLine) {
     EXPECT_NE(std::string(e.what()).find("results.csv:8"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("found 'abc', expected a number"), std::string::npos);
   }
-  EXPECT_THROW(read_results(temp_dir("missing")), io::InputError);
+  EXPECT_THROW(read_results(TempDir("missing")), io::InputError);
 }
 
 TEST(Results, MergeConcatenatesShardsAndRejectsAnEntryInTwo) {
-  const auto a = temp_dir("shard_a"), b = temp_dir("shard_b");
+  const TempDir a("shard_a"), b("shard_b");
   Results r = sample_results();
   Results ra, rb;
   for (const auto& x : r.rows) (x.subject == "s01" ? ra : rb).rows.push_back(x);

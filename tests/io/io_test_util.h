@@ -12,33 +12,14 @@
 #include <vector>
 
 #include "handkin/io/errors.h"
+#include "temp_dir.h"
 
 namespace handkin::io::test {
 
 /// A fresh folder under the system temp dir, removed at the end of the test.
-class TempDir {
+class TempDir : public ::handkin::test::ScopedTempDir {
  public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = std::string("handkin_io_") + (info ? info->test_suite_name() : "x") + "_" +
-                       (info ? info->name() : "y");
-    name += '_';  // the process id keeps concurrent runs apart
-    name += std::to_string(static_cast<long>(::getpid()));
-    for (char& c : name)
-      if (c == '/') c = '_';
-    path_ = std::filesystem::temp_directory_path() / name;
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
+  TempDir() : ScopedTempDir("handkin_io") {}
 };
 
 inline std::vector<std::string>& captured_warnings() {
