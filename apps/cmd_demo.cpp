@@ -98,7 +98,7 @@ Action add_demo_command(CLI::App& root) {
           so.protocol = sims[i].p.name;
           so.seed = sims[i].seed;
           if (sims[i].p.duration_s > 0) so.duration_s = sims[i].p.duration_s;
-          sim::write_recording(sim::simulate(so), sims[i].dir);
+          sim::simulate_to_folder(so, sims[i].dir);
         } catch (...) {
           std::lock_guard<std::mutex> lock(mu);
           if (!error) error = std::current_exception();

@@ -115,10 +115,11 @@ Action add_simulate_command(CLI::App& root) {
     o.seed = parse_unsigned("--seed", args->seed, UINT64_MAX);
     o.trial = static_cast<std::uint32_t>(parse_unsigned("--trial", args->trial, UINT32_MAX));
     o.fingers = parse_fingers(args->fingers);
-    if (args->duration_s && !(*args->duration_s > 0.0))
+    if (args->duration_s && !(*args->duration_s > 0.0 && *args->duration_s <= sim::kMaxDurationS))
       throw io::InputError("", 0, "--duration-s",
                            "--duration-s: found " + number(*args->duration_s) +
-                               ", expected a positive number of seconds");
+                               ", expected a positive number of seconds, at most " +
+                               number(sim::kMaxDurationS) + " (24 h)");
     o.duration_s = args->duration_s;
     const auto side = parse_side(args->side);
     if (!side)
@@ -129,13 +130,12 @@ Action add_simulate_command(CLI::App& root) {
     o.sensor_errors = !args->no_noise;
     o.ideal_joints = args->ideal_joints;
     const auto t0 = std::chrono::steady_clock::now();
-    const sim::SimRecording rec = sim::simulate(o);
-    sim::write_recording(rec, args->out);
+    const sim::SimSummary sum = sim::simulate_to_folder(o, args->out);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "handkin simulate: wrote " << args->out << ": protocol " << o.protocol << ", "
-              << (rec.reference.t_ns.size() - 1) / 200.0 << " s, " << rec.samples.size()
-              << " sensor rows, " << rec.meta.phases.size() << " phases (" << secs << " s)\n";
+              << static_cast<double>(sum.instants - 1) / 200.0 << " s, " << sum.sensor_rows
+              << " sensor rows, " << sum.phases << " phases (" << secs << " s)\n";
     return 0;
   };
 }

@@ -131,7 +131,7 @@ int main(int argc, char** argv) {
         o.protocol = "free";
         o.seed = seed;
         o.duration_s = duration_s;
-        sim::write_recording(sim::simulate(o), rec_dir);
+        sim::simulate_to_folder(o, rec_dir);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "long_run: simulation failed: %s\n", e.what());
         std::_Exit(1);

@@ -24,10 +24,11 @@ Scenario::Scenario(const SimOptions& options, const SensorPreset& sensors,
     throw io::InputError("", 0, "fingers",
                          "--fingers: found mask " + std::to_string(options.fingers) +
                              ", expected a subset of thumb, index, middle, ring, little");
-  if (options.duration_s && !(*options.duration_s > 0.0 && std::isfinite(*options.duration_s)))
+  if (options.duration_s && !(*options.duration_s > 0.0 && *options.duration_s <= kMaxDurationS))
     throw io::InputError("", 0, "duration_s",
                          "--duration-s: found " + number(*options.duration_s) +
-                             ", expected a positive number of seconds");
+                             ", expected a positive number of seconds, at most " +
+                             number(kMaxDurationS) + " (24 h)");
   hand_ = draw_subject(options.seed, options.side, options.ideal_joints, options.sensor_errors,
                        subject_);
   ProtocolMotion pm = build_protocol(options, hand_);

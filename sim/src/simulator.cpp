@@ -89,13 +89,40 @@ std::vector<std::string> reference_columns(unsigned fingers) {
   return cols;
 }
 
-void push_quat(std::vector<std::vector<double>>& data, std::size_t& c, const Quatd& q_in) {
+void put_quat(std::vector<double>& row, std::size_t& c, const Quatd& q_in) {
   const Quatd q = canonical(q_in);
-  data[c++].push_back(on_grid(q.w(), kGridQuat));
-  data[c++].push_back(on_grid(q.x(), kGridQuat));
-  data[c++].push_back(on_grid(q.y(), kGridQuat));
-  data[c++].push_back(on_grid(q.z(), kGridQuat));
+  row[c++] = on_grid(q.w(), kGridQuat);
+  row[c++] = on_grid(q.x(), kGridQuat);
+  row[c++] = on_grid(q.y(), kGridQuat);
+  row[c++] = on_grid(q.z(), kGridQuat);
 }
+
+/// Collects the whole recording in memory.
+class MemorySink final : public SimSink {
+ public:
+  explicit MemorySink(SimRecording& rec) : rec_(rec) {}
+  void begin(const io::RecordingMeta& meta, const HandModel& truth,
+             const std::vector<std::string>& reference_columns, std::int64_t steps,
+             std::size_t sensors) override {
+    rec_.meta = meta;
+    rec_.truth = truth;
+    rec_.reference.columns = reference_columns;
+    rec_.reference.data.assign(reference_columns.size(), {});
+    const auto n = static_cast<std::size_t>(steps);
+    for (auto& c : rec_.reference.data) c.reserve(n);
+    rec_.reference.t_ns.reserve(n);
+    rec_.samples.reserve(n * sensors);
+  }
+  void reference_row(std::int64_t t_ns, const double* values) override {
+    rec_.reference.t_ns.push_back(t_ns);
+    for (std::size_t c = 0; c < rec_.reference.data.size(); ++c)
+      rec_.reference.data[c].push_back(values[c]);
+  }
+  void sample(const ImuSample& s) override { rec_.samples.push_back(s); }
+
+ private:
+  SimRecording& rec_;
+};
 
 std::string describe(const SimOptions& o) {
   std::ostringstream os;
@@ -121,20 +148,27 @@ std::string describe(const SimOptions& o) {
 }  // namespace
 
 SimRecording simulate(const SimOptions& options) {
+  SimRecording rec;
+  MemorySink sink(rec);
+  simulate(options, sink);
+  return rec;
+}
+
+void simulate(const SimOptions& options, SimSink& sink) {
   const Scenario scenario(options);
   const SensorPreset& p = scenario.sensor_preset();
   const bool err = options.sensor_errors;
   const std::vector<SensorId>& ids = scenario.sensors();
 
-  SimRecording rec;
-  rec.truth = truth_model(scenario.hand(), options.fingers);
-  rec.meta.side = options.side;
-  rec.meta.protocol = options.protocol;
-  rec.meta.subject = rec.truth.subject;
-  rec.meta.description = "simulated: " + describe(options);
-  rec.meta.gyr_range_dps = p.gyr_range_dps;
-  rec.meta.acc_range_g = p.acc_range_g;
-  rec.meta.phases = scenario.phases();
+  HandModel truth = truth_model(scenario.hand(), options.fingers);
+  io::RecordingMeta meta;
+  meta.side = options.side;
+  meta.protocol = options.protocol;
+  meta.subject = truth.subject;
+  meta.description = "simulated: " + describe(options);
+  meta.gyr_range_dps = p.gyr_range_dps;
+  meta.acc_range_g = p.acc_range_g;
+  meta.phases = scenario.phases();
 
   std::array<ChipErrors, kNumSensors> chips{};
   for (SensorId id : ids) {
@@ -148,7 +182,7 @@ SimRecording simulate(const SimOptions& options) {
       in.mag_hard_iron_ut = chips[id].h_mag;
       in.mag_soft_iron = chips[id].D_mag.inverse();
     }
-    rec.truth.intrinsics[id] = in;
+    truth.intrinsics[id] = in;
   }
   if (err) {
     ImuNoise n;
@@ -156,7 +190,7 @@ SimRecording simulate(const SimOptions& options) {
     n.gyroscope_random_walk = p.gyr_random_walk;
     n.accelerometer_noise_density = p.acc_noise_density;
     n.accelerometer_random_walk = p.acc_random_walk;
-    rec.truth.imu_noise = n;
+    truth.imu_noise = n;
   }
 
   const std::int64_t dt_ns = std::llround(1e9 / p.gyr_rate_hz);
@@ -183,11 +217,8 @@ SimRecording simulate(const SimOptions& options) {
   }
 
   const std::vector<std::string> cols = reference_columns(options.fingers);
-  rec.reference.columns = cols;
-  rec.reference.data.assign(cols.size(), {});
-  for (auto& c : rec.reference.data) c.reserve(n);
-  rec.reference.t_ns.reserve(n);
-  rec.samples.reserve(static_cast<std::size_t>(n) * ids.size());
+  sink.begin(meta, truth, cols, n, ids.size());
+  std::vector<double> row(cols.size());
 
   std::array<Vec3d, kNumSensors> omega{}, force{};
   for (std::int64_t k = 0; k < n; ++k) {
@@ -202,20 +233,18 @@ SimRecording simulate(const SimOptions& options) {
     scenario.imu_rates(t, omega, force, acc_instant);
 
     // Reference row.
-    rec.reference.t_ns.push_back(t_ns);
     std::size_t c = 0;
-    auto& data = rec.reference.data;
-    push_quat(data, c, s.q_G_H);
-    for (int i = 0; i < 3; ++i) data[c++].push_back(on_grid(s.p_G_H_m[i], kGridM));
+    put_quat(row, c, s.q_G_H);
+    for (int i = 0; i < 3; ++i) row[c++] = on_grid(s.p_G_H_m[i], kGridM);
     for (Finger f : kAllFingers) {
       if (!(options.fingers & (1u << static_cast<int>(f)))) continue;
       const auto& fs = s.fingers[static_cast<int>(f)];
-      for (int i = 0; i < 3; ++i) data[c++].push_back(on_grid(fs.p_H_origin_mm[3][i], kGridMm));
+      for (int i = 0; i < 3; ++i) row[c++] = on_grid(fs.p_H_origin_mm[3][i], kGridMm);
       for (int j = 0; j < kSegmentsPerFinger; ++j)
-        for (int i = 0; i < 3; ++i)
-          data[c++].push_back(on_grid(fs.angles_rad[j][i] * kDegPerRad, kGridDeg));
-      for (int j = 0; j < kSegmentsPerFinger; ++j) push_quat(data, c, fs.q_H_seg[j]);
+        for (int i = 0; i < 3; ++i) row[c++] = on_grid(fs.angles_rad[j][i] * kDegPerRad, kGridDeg);
+      for (int j = 0; j < kSegmentsPerFinger; ++j) put_quat(row, c, fs.q_H_seg[j]);
     }
+    sink.reference_row(t_ns, row.data());
 
     // Sensor rows, in sensor order.
     for (SensorId id : ids) {
@@ -245,10 +274,9 @@ SimRecording simulate(const SimOptions& options) {
           smp.mag_ut = digitise(m, mag_lsb, p.mag_range_ut, kGridMag);
         }
       }
-      rec.samples.push_back(smp);
+      sink.sample(smp);
     }
   }
-  return rec;
 }
 
 }  // namespace handkin::sim

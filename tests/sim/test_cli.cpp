@@ -52,6 +52,8 @@ TEST_F(SimCli, BadOptionsExitWithStatus2) {
   EXPECT_EQ(run("--protocol flexion --duration-s -3" + out), 2);
   EXPECT_EQ(run("--protocol flexion --duration-s 0" + out), 2);
   EXPECT_EQ(run("--protocol flexion --duration-s abc" + out), 2);
+  EXPECT_EQ(run("--protocol flexion --duration-s 1e9" + out), 2);  // over 24 h
+  EXPECT_EQ(run("--protocol flexion --duration-s inf" + out), 2);
   EXPECT_EQ(run("--protocol flexion --side middle" + out), 2);
   EXPECT_EQ(run("--protocol flexion --seed -1" + out), 2);
   EXPECT_EQ(run("--protocol flexion"), 2);  // no --out

@@ -1,8 +1,11 @@
-// write_recording(): the folder reads back through io's strict readers, unchanged.
+// write_recording(): the folder reads back through io's strict readers, unchanged;
+// simulate_to_folder() writes the same bytes without holding the recording in memory.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "handkin/io/errors.h"
 #include "handkin/io/imu_csv.h"
@@ -96,6 +99,50 @@ TEST(SimWrite, RefusesAFolderWithAnUncompressedRecording) {
   o.duration_s = 0.5;
   o.fingers = 0x2;
   EXPECT_THROW(write_recording(simulate(o), dir), io::InputError);
+}
+
+std::string file_bytes(const std::filesystem::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(SimWrite, StreamingWritesTheSameBytesAsInMemory) {
+  SimOptions o;
+  o.protocol = "calibration";
+  o.duration_s = 3.0;
+  o.seed = 7;
+  const SimRecording rec = simulate(o);
+  const auto a = temp_dir("memory"), b = temp_dir("streamed");
+  write_recording(rec, a);
+  const SimSummary sum = simulate_to_folder(o, b);
+  EXPECT_EQ(sum.instants, static_cast<std::int64_t>(rec.reference.t_ns.size()));
+  EXPECT_EQ(sum.sensor_rows, static_cast<std::int64_t>(rec.samples.size()));
+  EXPECT_EQ(sum.phases, rec.meta.phases.size());
+  EXPECT_EQ(sum.instants, 601);
+  EXPECT_EQ(sum.sensor_rows, 601 * 16);
+  for (const char* f : {"imu.csv.gz", "reference.csv.gz", "truth.yaml", "recording.yaml"}) {
+    const std::string x = file_bytes(a / f), y = file_bytes(b / f);
+    EXPECT_FALSE(x.empty()) << f;
+    EXPECT_TRUE(x == y) << f << " differs: " << x.size() << " against " << y.size() << " bytes";
+  }
+}
+
+TEST(SimWrite, StreamingRefusesBadOptionsBeforeMakingTheFolder) {
+  const auto dir = temp_dir("bad_duration");
+  SimOptions o;
+  o.protocol = "free";
+  for (double d : {kMaxDurationS * 1.01, 1e300, -1.0}) {
+    o.duration_s = d;
+    EXPECT_THROW(simulate_to_folder(o, dir), io::InputError) << d;
+    EXPECT_FALSE(std::filesystem::exists(dir)) << d;
+  }
+  const auto stale = temp_dir("stale_streamed");
+  std::filesystem::create_directories(stale);
+  { std::ofstream(stale / "reference.csv") << "timestamp_ns\n"; }
+  o.protocol = "static";
+  o.duration_s = 0.5;
+  EXPECT_THROW(simulate_to_folder(o, stale), io::InputError);
+  EXPECT_FALSE(std::filesystem::exists(stale / "imu.csv.gz"));
 }
 
 }  // namespace
