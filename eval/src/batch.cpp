@@ -264,9 +264,13 @@ Manifest manifest_from_tree(const fs::path& root, const std::vector<std::string>
     (meta.protocol == "calibration" ? by_subject[s].first : by_subject[s].second).push_back(r);
   }
   Manifest m;
+  std::vector<std::string> skipped;  // subjects with calibration recordings only
   for (const auto& [subject, cr] : by_subject) {
     const auto& [calib, trials] = cr;
-    if (trials.empty()) continue;
+    if (trials.empty()) {
+      skipped.push_back(subject);
+      continue;
+    }
     for (const auto& method : methods) {
       if (!kMethods.count(method) || method == "model")
         io::throw_input_error(
@@ -285,6 +289,13 @@ Manifest manifest_from_tree(const fs::path& root, const std::vector<std::string>
       m.entries.push_back(std::move(e));
     }
   }
+  if (m.entries.empty())
+    io::throw_input_error(root.string(), 0,
+                          "found only calibration recordings: expected recordings to score "
+                          "(any protocol but calibration) beside them");
+  for (const auto& subject : skipped)
+    io::warn(root.string() + ": subject '" + subject +
+             "' has only calibration recordings, nothing to score: skipped");
   return m;
 }
 
@@ -335,6 +346,10 @@ Results run_batch(const Manifest& manifest, const Pipeline& pipeline, const Batc
   std::vector<std::size_t> model_tasks;
   for (std::size_t i = 0; i < E.size(); ++i)
     if (E[i].method != "truth") model_tasks.push_back(i);
+  // The threads that run (parallel_for starts no more than it has tasks), as reported.
+  res.jobs =
+      std::max(1u, std::min<unsigned>(res.jobs, static_cast<unsigned>(std::max<std::size_t>(
+                                                    {model_tasks.size(), rec_tasks.size(), 1}))));
   ProgressReporter progress(opt.progress, model_tasks.size() + rec_tasks.size());
 
   // Stage 1: models.

@@ -236,6 +236,15 @@ TEST(Batch, ScoresEveryEntryAndIsolatesFailures) {
   write_results(run_batch(shard(m, 2, 2), fake_pipeline(), o2), o2.out_dir);
   const Results merged = merge_results({o1.out_dir, o2.out_dir});
   EXPECT_EQ(merged.status.size(), r.status.size());
+  // More jobs than tasks: the report says how many threads ran (one entry, one recording).
+  Manifest one;
+  one.entries.push_back(m.entries.back());
+  one.entries.back().method = "truth";
+  one.entries.back().recordings.resize(1);
+  BatchOptions many = opt;
+  many.jobs = 64;
+  many.out_dir = root / "many";
+  EXPECT_EQ(run_batch(one, fake_pipeline(), many).jobs, 1u);
   std::size_t scored = 0, scored_merged = 0;
   for (const auto& x : r.rows) scored += x.metric != "eval_seconds" && x.metric != "fit_seconds";
   for (const auto& x : merged.rows)
@@ -253,6 +262,36 @@ TEST(Batch, TreeGroupsBySubjectWithCalibrationFittingTheModel) {
   EXPECT_EQ(m.entries[0].calibration.size(), 1u);
   EXPECT_EQ(m.entries[0].recordings.size(), 3u);
   EXPECT_THROW(manifest_from_tree(root / "nothing", {"functional"}), io::InputError);
+}
+
+std::vector<std::string>& warnings() {
+  static std::vector<std::string> w;
+  return w;
+}
+
+TEST(Batch, TreeWithOnlyCalibrationsIsAnErrorAndASubjectWithoutTrialsIsNamed) {
+  const TempDir root("tree");
+  write_rec(root / "s01" / "calibration", "calibration", "s01");
+  write_rec(root / "s02" / "calibration", "calibration", "s02");
+  // Nothing to score: an error (exit 2 from the command), not "0 recordings scored".
+  try {
+    manifest_from_tree(root, {"functional"});
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("found only calibration recordings"), std::string::npos)
+        << e.what();
+  }
+  // One subject with a trial: s02, which has none, is skipped with a warning naming it.
+  write_rec(root / "s01" / "flexion", "flexion", "s01");
+  warnings().clear();
+  io::set_warning_sink([](const std::string& m) { warnings().push_back(m); });
+  const Manifest m = manifest_from_tree(root, {"functional"});
+  io::set_warning_sink(nullptr);
+  ASSERT_EQ(m.entries.size(), 1u);
+  EXPECT_EQ(m.entries[0].subject, "s01");
+  ASSERT_EQ(warnings().size(), 1u);
+  EXPECT_NE(warnings()[0].find("subject 's02' has only calibration recordings"), std::string::npos)
+      << warnings()[0];
 }
 
 }  // namespace
