@@ -663,6 +663,7 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
   }
   // 2. Axes and 3. centres, joint by joint.
   std::array<JointSamples, kNumJoints> js;
+  std::array<bool, kNumFingers> unexcited_root{};
   for (Finger f : kAllFingers) {
     if (!p.has_finger[static_cast<int>(f)]) continue;
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
@@ -685,6 +686,26 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       // Centres: from the IMU origins, and from a nominal placement either way along the bone.
       const Vec3d y_c = p.x[ch].cross(p.j_c[i]).normalized();
       const double len = segment_length_coefficient(f, k) * p.L;
+      if (js[i].lever.size() < kMinHingeSamples) {
+        // Not excited (the joint hardly moved in the motion phases): the anthropometric
+        // placement the refinement's priors hold, so that no centre starts at an IMU origin
+        // (a zero next_centre, or a zero middle MCP centre as H's y, has no direction). The
+        // root centres in the hand IMU follow below, once H's y is known.
+        p.c_c[i] = -nominal_height_mm(f, k) * p.x[ch] - 0.5 * len * y_c;
+        if (k > 0) {
+          const SensorId ps = sensor_id(f, k - 1);
+          const Vec3d y_p = p.x[ps].cross(p.j_c[i - 1]).normalized();
+          const double len_p = segment_length_coefficient(f, k - 1) * p.L;
+          p.c_p[i] = -nominal_height_mm(f, k - 1) * p.x[ps] + 0.5 * len_p * y_p;
+        }
+        if (k == 0) unexcited_root[static_cast<int>(f)] = true;
+        if (diag) {
+          diag->hinge_samples[i] = js[i].hinge.size();
+          diag->lever_samples[i] = js[i].lever.size();
+          diag->parent_peak_rad_s[i] = js[i].parent_peak_rad_s;
+        }
+        continue;
+      }
       const std::array<Vec3d, 3> starts{Vec3d::Zero(), -8.0 * p.x[ch] - 0.5 * len * y_c,
                                         -8.0 * p.x[ch] + 0.5 * len * y_c};
       CentreFit best;
@@ -706,6 +727,27 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
         diag->parent_peak_rad_s[i] = js[i].parent_peak_rad_s;
       }
     }
+  }
+  // 3b. Root centres of root joints that did not move: the anthropometric MCP/CMC centre in H,
+  // in the hand IMU's axes as far as they are known (x from the flat pose; y toward the middle
+  // MCP centre where that moved, else toward the mean of the moving ones, else any horizontal).
+  {
+    Vec3d y_known = Vec3d::Zero();
+    const int mid = static_cast<int>(Finger::kMiddle);
+    if (p.has_finger[mid] && !unexcited_root[mid]) {
+      y_known = p.c_p[joint_index(Finger::kMiddle, 0)];
+    } else {
+      for (Finger f : {Finger::kIndex, Finger::kRing, Finger::kLittle})
+        if (p.has_finger[static_cast<int>(f)] && !unexcited_root[static_cast<int>(f)])
+          y_known += p.c_p[joint_index(f, 0)];
+    }
+    const Vec3d x_h = p.x[kHandSensor];
+    const Vec3d y_h =
+        (y_known - y_known.dot(x_h) * x_h).norm() > 1.0 ? y_known : x_h.unitOrthogonal();
+    const Mat3d R_imu_H = hand_axes_in_imu<double>(x_h, y_h);
+    for (Finger f : kAllFingers)
+      if (p.has_finger[static_cast<int>(f)] && unexcited_root[static_cast<int>(f)])
+        p.c_p[joint_index(f, 0)] = R_imu_H * root_centre_mm(f, p.side, HandDimensions{p.L, p.B});
   }
   // 4. Hand frame: y toward the middle MCP centre; without a middle finger, toward the mean of
   // the other MCP centres (a weaker definition; the verdict says so).

@@ -10,6 +10,7 @@
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/functional.h"
 #include "handkin/calib/steps.h"
+#include "handkin/model/anthropometry.h"
 #include "simulated.h"
 #include "synthetic.h"
 
@@ -338,6 +339,35 @@ TEST(Verdicts, FingerThatNeverMovesIsNotExcited) {
   v = find_verdict(m, "fingers.index.segments.medial.q_seg_imu");
   ASSERT_NE(v, nullptr);
   EXPECT_EQ(v->verdict, Verdict::kIdentified) << v->reason;
+}
+
+TEST(Verdicts, ARecordingWithoutTheCalibrationMotionGivesThePriorsNotAFailure) {
+  // Recordings of other protocols (a flat pose, the hand never turning fast, joints that do not
+  // flex in a motion phase): the joints without lever-arm samples start from the anthropometric
+  // placement, so the fit is a valid model of the priors with "not excited" verdicts (it was an
+  // internal error: zero centres, whose direction the hand frame and the norms need, gave NaN).
+  for (const char* protocol : {"flat_repeat", "flexion"}) {
+    sim::SimOptions so;
+    so.protocol = protocol;
+    so.seed = 3;
+    so.duration_s = 12.0;
+    const sim::SimRecording r = sim::simulate(so);
+    FitOptions fo;
+    fo.uncertainty = false;
+    const HandModel m = fit({make_recording(r.meta, r.samples, protocol)}, fo);
+    EXPECT_TRUE(validate(m).empty()) << protocol;
+    const Vec3d prior = root_centre_mm(Finger::kRing, Side::kLeft, fo.prior_dims);
+    const Vec3d fitted = m.finger(Finger::kRing).root_centre_mm;
+    EXPECT_TRUE(fitted.allFinite()) << protocol;
+    EXPECT_LT((fitted - prior).norm(), 5.0) << protocol << ": " << fitted.transpose();
+    const ParameterVerdict* v = find_verdict(m, "fingers.ring.root_centre_mm");
+    ASSERT_NE(v, nullptr) << protocol;
+    EXPECT_EQ(v->verdict, Verdict::kNotExcited) << protocol << ": " << v->reason;
+    for (Finger f : kAllFingers)
+      for (int k = 0; k < 2; ++k)
+        EXPECT_GT(m.finger(f).segments[k].next_centre_mm.norm(), 10.0)
+            << protocol << " " << segment_name(f, k);
+  }
 }
 
 TEST(Verdicts, NoAbductionMeansTheAbductionAxisIsNotExcited) {
