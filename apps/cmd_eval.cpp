@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "handkin/eval/batch.h"
 #include "handkin/eval/results.h"
+#include "handkin/io/atomic_file.h"
 #include "handkin/io/errors.h"
 
 namespace handkin::apps {
@@ -74,6 +75,7 @@ Action add_eval_command(CLI::App& root) {
 
   return [o]() -> int {
     using namespace handkin::eval;
+    io::check_output_folder(o->out, "--out");
     if (o->merge) {
       if (o->shard_dirs.empty())
         io::throw_input_error("--merge", 0, "no shard folders given: expected SHARD_DIR ...");

@@ -1,11 +1,14 @@
 // handkin fit — identify a subject's hand model from calibration recordings (SPEC §4, §6).
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands.h"
 #include "handkin/calib/calibration.h"
+#include "handkin/io/atomic_file.h"
 #include "handkin/io/errors.h"
 #include "handkin/io/model_yaml.h"
 
@@ -62,6 +65,13 @@ Action add_fit_command(CLI::App& root) {
                 "Functional method: skip the covariance (faster; no `uncertainty` block)");
   cmd->add_option("REC_DIR", o->dirs, "Recording folders (SPEC §3)")->required();
   return [o] {
+    io::check_output_file(o->out, "--out");
+    // CLI11's Range lets NaN through (every comparison with it is false).
+    for (const auto& [name, v] :
+         {std::pair<const char*, double>{"--hand-length-mm", o->hand_length_mm},
+          {"--hand-breadth-mm", o->hand_breadth_mm}})
+      if (!std::isfinite(v))
+        io::throw_input_error(name, 0, "found " + std::to_string(v) + ", expected a number of mm");
     calib::FitOptions fo;
     fo.method = o->method == "paper" ? calib::Method::kPaper : calib::Method::kFunctional;
     fo.prior_dims.hand_length_mm = o->hand_length_mm;

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "handkin/estimator/estimator_params.h"
 #include "handkin/estimator/hand_estimator.h"
+#include "handkin/io/atomic_file.h"
 #include "handkin/io/errors.h"
 #include "handkin/io/model_yaml.h"
 
@@ -35,6 +36,7 @@ Action add_run_command(CLI::App& root) {
                   "from standard input and streams one row out per instant in")
       ->required();
   return [opt] {
+    if (opt->out != "-") io::check_output_file(opt->out, "--out");
     const HandModel model = io::read_model(opt->model);
     // Writing to standard output: a reader that closes the pipe early (`| head`) must end the
     // run cleanly (exit status 0, no message), whatever SIGPIPE disposition was inherited, so

@@ -62,6 +62,19 @@ HandModel fit(const std::vector<CalibRecording>& given, const FitOptions& option
                           "found '" + std::string(side_name(r.meta.side)) + "', expected '" +
                               std::string(side_name(all.front().meta.side)) + "' as in " +
                               all.front().name + ": one hand per fit");
+  // One subject's hand per fit; a `static` recording (the chips' noise, perhaps on the bench)
+  // may name another subject.
+  const CalibRecording* named = nullptr;
+  for (const CalibRecording& r : all) {
+    if (r.meta.protocol == "static" || r.meta.subject.empty()) continue;
+    if (!named) {
+      named = &r;
+    } else if (r.meta.subject != named->meta.subject) {
+      io::throw_key_error(r.name + "/recording.yaml", "subject",
+                          "found '" + r.meta.subject + "', expected '" + named->meta.subject +
+                              "' as in " + named->name + ": one subject per fit");
+    }
+  }
   // Motion recordings (everything but `static`) carry the kinematics; `static` ones the noise.
   std::vector<CalibRecording> motion;
   for (const CalibRecording& r : all)

@@ -1,7 +1,12 @@
 // Reading recording folders (kept apart from the in-memory fit so that programs fitting
 // simulated data need no file readers).
+#include <filesystem>
+#include <set>
+#include <system_error>
+
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/data.h"
+#include "handkin/io/errors.h"
 #include "handkin/io/imu_csv.h"
 #include "handkin/io/recording.h"
 
@@ -18,6 +23,16 @@ CalibRecording load_recording(const std::filesystem::path& dir, const DataOption
 }
 
 HandModel fit(const std::vector<std::filesystem::path>& recording_dirs, const FitOptions& options) {
+  // The same folder twice would count its samples twice (weights, the verdicts' sds).
+  std::set<std::filesystem::path> seen;
+  for (const auto& d : recording_dirs) {
+    std::error_code ec;
+    std::filesystem::path key = std::filesystem::weakly_canonical(d, ec);
+    if (ec) key = d.lexically_normal();
+    if (!seen.insert(key).second)
+      throw io::InputError(d.string(), 0, "",
+                           d.string() + ": given twice, expected each recording folder once");
+  }
   std::vector<CalibRecording> recs;
   recs.reserve(recording_dirs.size());
   for (const auto& d : recording_dirs) recs.push_back(load_recording(d, options.data));

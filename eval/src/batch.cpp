@@ -153,6 +153,17 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+/// An entry's name becomes file and folder names under --out (models/NAME.yaml,
+/// estimates/NAME/): it must stay there.
+void check_entry_name(const std::string& name, const std::string& file, const std::string& key) {
+  if (name.empty() || name == "." || name == ".." || name.front() == '.' ||
+      name.find_first_of("/\\") != std::string::npos)
+    io::throw_key_error(file, key,
+                        "found '" + name +
+                            "' as an entry name, expected a name without '/' or '\\' that does "
+                            "not start with '.' (it names files under --out)");
+}
+
 }  // namespace
 
 Manifest parse_manifest(const std::string& text, const std::string& file, const fs::path& base) {
@@ -205,12 +216,28 @@ Manifest parse_manifest(const std::string& text, const std::string& file, const 
     if (e["calibration"])
       for (const auto& r : scalar_list(e["calibration"], file, at + ".calibration"))
         base_entry.calibration.push_back(resolve(base, r));
+    // A folder listed twice would count as two trials (or fit twice its weight).
+    for (const char* key : {"recordings", "calibration"}) {
+      const auto& list =
+          std::string(key) == "recordings" ? base_entry.recordings : base_entry.calibration;
+      std::set<fs::path> seen;
+      for (const auto& r : list) {
+        fs::path norm = r.lexically_normal();
+        if (norm.has_parent_path() && norm.filename().empty()) norm = norm.parent_path();  // a/
+        if (!seen.insert(norm).second)
+          io::throw_key_error(file, at + "." + key,
+                              "'" + r.string() + "' twice: expected each folder once");
+      }
+    }
     if (e["model"]) base_entry.model = resolve(base, scalar(e["model"], file, at + ".model"));
     base_entry.subject = e["subject"] ? scalar(e["subject"], file, at + ".subject")
                                       : subject_of(base_entry.recordings.front());
     std::vector<std::string> methods;
     if (e["method"]) {
       methods = scalar_list(e["method"], file, at + ".method");
+      if (methods.empty())
+        io::throw_key_error(file, at + ".method",
+                            "empty: expected one or more of functional, paper, truth, model");
     } else {
       methods = {base_entry.model.empty() ? "functional" : "model"};
     }
@@ -228,6 +255,7 @@ Manifest parse_manifest(const std::string& text, const std::string& file, const 
       ManifestEntry x = base_entry;
       x.method = method;
       x.name = methods.size() > 1 ? name + "-" + method : name;
+      check_entry_name(x.name, file, at + (e["name"] ? ".name" : ".subject"));
       if (!names.insert(x.name).second)
         io::throw_key_error(file, at + ".name",
                             "'" + x.name + "' twice: expected unique entry names");
@@ -280,6 +308,7 @@ Manifest manifest_from_tree(const fs::path& root, const std::vector<std::string>
       e.subject = subject;
       e.method = method;
       e.name = methods.size() > 1 ? subject + "-" + method : subject;
+      check_entry_name(e.name, (trials.front() / "recording.yaml").string(), "subject");
       e.calibration = calib;
       e.recordings = trials;
       if (method != "truth" && calib.empty())

@@ -4,7 +4,9 @@
 #include <zlib.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <streambuf>
@@ -98,19 +100,23 @@ AtomicOutputFile::AtomicOutputFile(const std::filesystem::path& target, bool gzi
   if (!std::filesystem::is_directory(dir, ec))
     throw_input_error(target.string(), 0,
                       "cannot write: the folder " + dir.string() + " does not exist");
+  if (std::filesystem::is_directory(target, ec))
+    throw_input_error(target.string(), 0, "cannot write: found a folder, expected a file name");
   impl_->temp = temp_name(target);
   if (gzip) {
     impl_->gzbuf = std::make_unique<GzipWriteBuf>(impl_->temp.string());
     if (!impl_->gzbuf->is_open())
-      throw std::runtime_error("cannot create " + impl_->temp.string() + " (writing " +
-                               target.string() + ")");
+      throw_input_error(target.string(), 0,
+                        "cannot create the file (" + std::string(std::strerror(errno)) +
+                            "): expected a path this user may write");
     impl_->gzstream.rdbuf(impl_->gzbuf.get());
     impl_->out = &impl_->gzstream;
   } else {
     impl_->file.open(impl_->temp, std::ios::binary | std::ios::trunc);
     if (!impl_->file)
-      throw std::runtime_error("cannot create " + impl_->temp.string() + " (writing " +
-                               target.string() + ")");
+      throw_input_error(target.string(), 0,
+                        "cannot create the file (" + std::string(std::strerror(errno)) +
+                            "): expected a path this user may write");
     impl_->out = &impl_->file;
   }
 }
@@ -155,6 +161,42 @@ void write_file_atomic(const std::filesystem::path& target, const std::string& c
   AtomicOutputFile f(target);
   f.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
   f.commit();
+}
+
+void check_output_file(const std::filesystem::path& target, const std::string& option) {
+  namespace fs = std::filesystem;
+  if (target.empty()) throw_input_error(option, 0, "found an empty path, expected a file name");
+  std::error_code ec;
+  if (fs::is_directory(target, ec))
+    throw_input_error(option, 0,
+                      "found the folder " + target.string() + ", expected a file name to write");
+  const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  if (!fs::is_directory(dir, ec))
+    throw_input_error(option, 0,
+                      target.string() + ": the folder " + dir.string() +
+                          " does not exist, expected an existing folder to write into");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw_input_error(option, 0,
+                      target.string() + ": the folder " + dir.string() +
+                          " is not writable, expected a folder this user may write");
+}
+
+void check_output_folder(const std::filesystem::path& dir, const std::string& option) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw_input_error(option, 0, "found an empty path, expected a folder name");
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw_input_error(option, 0, "found the file " + dir.string() + ", expected a folder");
+  fs::path d = fs::absolute(dir, ec);
+  while (!d.empty() && !fs::exists(d, ec) && d.has_parent_path() && d.parent_path() != d)
+    d = d.parent_path();
+  if (fs::exists(d, ec) && !fs::is_directory(d, ec))
+    throw_input_error(option, 0,
+                      dir.string() + ": " + d.string() + " is a file, expected folders on the way");
+  if (fs::is_directory(d, ec) && ::access(d.c_str(), W_OK) != 0)
+    throw_input_error(option, 0,
+                      dir.string() + ": the folder " + d.string() +
+                          " is not writable, expected a folder this user may write");
 }
 
 }  // namespace handkin::io

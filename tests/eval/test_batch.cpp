@@ -162,6 +162,22 @@ TEST(Manifest, ErrorsNameTheKey) {
           .find("twice"),
       std::string::npos);
   EXPECT_NE(message("entries: [").find("m.yaml"), std::string::npos);
+  // Entry names become paths under --out: nothing that leaves it or hides there.
+  for (const char* name : {"../../escape", "a/b", "..", ".hidden", "''"})
+    EXPECT_NE(message(std::string("format: handkin-eval/1\nentries:\n  - {name: ") + name +
+                      ", recordings: [x], method: truth}\n")
+                  .find("entries[0].name: found"),
+              std::string::npos)
+        << name;
+  // A folder listed twice would count twice; an empty method list would do nothing.
+  EXPECT_NE(message("format: handkin-eval/1\nentries:\n  - {recordings: [x, ./x/], method: "
+                    "truth}\n")
+                .find("entries[0].recordings: '/d/x/' twice"),
+            std::string::npos)
+      << message("format: handkin-eval/1\nentries:\n  - {recordings: [x, ./x/], method: truth}\n");
+  EXPECT_NE(message("format: handkin-eval/1\nentries:\n  - {recordings: [x], method: []}\n")
+                .find("entries[0].method: empty"),
+            std::string::npos);
 }
 
 TEST(Shard, EveryEntryInExactlyOneShard) {

@@ -11,8 +11,9 @@ namespace handkin::io {
 
 class AtomicOutputFile {
  public:
-  /// gzip: compress (zlib) while writing. A target whose folder does not exist is an InputError;
-  /// failing to create the temporary file is a std::runtime_error.
+  /// gzip: compress (zlib) while writing. A target that is a folder, whose folder does not
+  /// exist, or whose temporary file cannot be created (permissions, a name too long, a read-only
+  /// file system) is an InputError.
   AtomicOutputFile(const std::filesystem::path& target, bool gzip = false);
   ~AtomicOutputFile();  ///< removes the temporary file unless committed
   AtomicOutputFile(const AtomicOutputFile&) = delete;
@@ -28,5 +29,13 @@ class AtomicOutputFile {
 
 /// Write a whole string atomically.
 void write_file_atomic(const std::filesystem::path& target, const std::string& content);
+
+/// For commands that check their outputs before long work: throws InputError naming `option`
+/// unless `target` can be written as a file (not empty, not an existing folder, in an existing
+/// folder this process may write).
+void check_output_file(const std::filesystem::path& target, const std::string& option);
+/// The same for an output folder (made later if missing): not empty, not an existing file, and
+/// its nearest existing ancestor a folder this process may write.
+void check_output_folder(const std::filesystem::path& dir, const std::string& option);
 
 }  // namespace handkin::io

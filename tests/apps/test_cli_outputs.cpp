@@ -1,0 +1,83 @@
+// Bad outputs and bad combinations of inputs through the real program, each refused with exit
+// status 2 and one message before any work: an output path that is a folder, empty, or in a
+// folder that does not exist; NaN priors; the same recording folder twice; two subjects in one
+// fit.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "temp_dir.h"
+
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+class CliOutputs : public ::testing::Test {
+ protected:
+  /// Runs handkin with `args`; returns the exit status and fills err_.
+  int run(const std::string& args) {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd =
+        std::string("'") + HANDKIN_EXE + "' " + args + " >/dev/null 2>'" + err.string() + "'";
+    const int raw = std::system(cmd.c_str());
+    std::ifstream in(err);
+    err_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+  /// A short simulated recording of subject `seed`.
+  fs::path recording(const std::string& name, const std::string& protocol, int seed) {
+    const fs::path d = dir_ / name;
+    EXPECT_EQ(run("simulate --protocol " + protocol + " --seed " + std::to_string(seed) +
+                  " --fingers index --duration-s 12 --out '" + d.string() + "'"),
+              0)
+        << err_;
+    return d;
+  }
+  handkin::test::ScopedTempDir tmp_{"handkin_cli_outputs"};
+  fs::path dir_ = tmp_.path();
+  std::string err_;
+};
+
+TEST_F(CliOutputs, FitRefusesABadOutputOrBadInputsBeforeFitting) {
+  const fs::path rec = recording("cal", "calibration", 3);
+  const std::string r = " '" + rec.string() + "'";
+  fs::create_directories(dir_ / "models");
+  EXPECT_EQ(run("fit --out '" + (dir_ / "models").string() + "'" + r), 2);
+  EXPECT_THAT(err_, HasSubstr("--out: found the folder"));
+  EXPECT_EQ(run("fit --out ''" + r), 2);
+  EXPECT_THAT(err_, HasSubstr("--out: found an empty path"));
+  EXPECT_EQ(run("fit --out '" + (dir_ / "none" / "m.yaml").string() + "'" + r), 2);
+  EXPECT_THAT(err_, HasSubstr("does not exist"));
+  EXPECT_EQ(run("fit --out m.yaml --hand-length-mm nan" + r), 2);
+  EXPECT_THAT(err_, HasSubstr("--hand-length-mm: found nan"));
+  EXPECT_EQ(run("fit --out m.yaml" + r + " '" + rec.string() + "/'"), 2);
+  EXPECT_THAT(err_, HasSubstr("given twice"));
+  const fs::path other = recording("cal2", "calibration", 4);
+  EXPECT_EQ(run("fit --out '" + (dir_ / "m.yaml").string() + "'" + r + " '" + other.string() + "'"),
+            2);
+  EXPECT_THAT(err_, HasSubstr("subject: found 'sim-s4', expected 'sim-s3'"));
+  EXPECT_FALSE(fs::exists(dir_ / "m.yaml"));
+}
+
+TEST_F(CliOutputs, RunAndEvalRefuseABadOutput) {
+  const fs::path rec = recording("flex", "flexion", 3);
+  const std::string model = " --model '" + (rec / "truth.yaml").string() + "'";
+  EXPECT_EQ(run("run" + model + " --out '" + dir_.string() + "' '" + rec.string() + "'"), 2);
+  EXPECT_THAT(err_, HasSubstr("--out: found the folder"));
+  EXPECT_EQ(run("run" + model + " --out '" + (dir_ / std::string(300, 'a')).string() + ".csv' '" +
+                rec.string() + "'"),
+            2);
+  EXPECT_THAT(err_, HasSubstr("cannot create the file (File name too long)"));
+  EXPECT_EQ(run("eval --tree '" + dir_.string() + "' --method truth --out '" +
+                (rec / "recording.yaml").string() + "'"),
+            2);
+  EXPECT_THAT(err_, HasSubstr("--out: found the file"));
+}
+
+}  // namespace
