@@ -1,7 +1,10 @@
 // `handkin`: simulate, fit, run, eval, demo. Exit status 0 on success, 2 on bad usage or bad
 // input (one message on stderr naming the file, line or key, what was found and what was
 // expected), 1 on an internal failure.
+#include <glog/logging.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -13,6 +16,14 @@
 
 int main(int argc, char** argv) {
   using namespace handkin;
+  // Ceres logs through glog: its warnings (a rank-deficient covariance, a residual that could
+  // not be evaluated and was rejected) are the solver's working notes, not messages for the
+  // user, whose outcome the fit's verdicts and exit status carry. Only fatal ones are shown,
+  // on stderr (never log files); HANDKIN_SOLVER_LOG=1 shows them all for debugging.
+  FLAGS_logtostderr = true;
+  const char* solver_log = std::getenv("HANDKIN_SOLVER_LOG");
+  FLAGS_minloglevel = solver_log && std::string(solver_log) == "1" ? google::GLOG_INFO
+                                                                    : google::GLOG_FATAL;
   CLI::App app{
       "handkin: hand and finger kinematics from inertial and magnetic sensors.\n"
       "Fit a subject's hand model, run the online estimator, evaluate calibration and tracking.",

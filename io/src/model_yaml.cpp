@@ -12,7 +12,7 @@ namespace handkin::io {
 namespace {
 
 constexpr const char* kModelFormat = "handkin-model/1";
-constexpr double kMinSegmentLengthMm = 3.0;
+using namespace model_bounds;  // the bounds shared with validate()
 
 std::string part_list(Finger f, bool joints) {
   std::string s;
@@ -43,14 +43,35 @@ SegmentModel read_segment(const YamlMap& m) {
        << kMinSegmentLengthMm << " mm long";
     m.problem("next_centre_mm", os.str());
   }
+  if (m.node("next_centre_mm").IsSequence() && m.node("next_centre_mm").size() == 3 &&
+      s.length_mm() > kMaxSegmentLengthMm) {
+    std::ostringstream os;
+    os << "(length " << s.length_mm() << " mm): expected a segment at most " << kMaxSegmentLengthMm
+       << " mm long";
+    m.problem("next_centre_mm", os.str());
+  }
   s.q_seg_imu = m.get<Quatd>("q_seg_imu");
   s.p_seg_imu_mm = m.get<Vec3d>("p_seg_imu_mm");
+  if (m.node("p_seg_imu_mm").IsSequence() && m.node("p_seg_imu_mm").size() == 3 &&
+      !(s.p_seg_imu_mm.norm() <= kMaxImuOffsetMm)) {
+    std::ostringstream os;
+    os << "(" << s.p_seg_imu_mm.norm() << " mm from the joint centre): expected an IMU at most "
+       << kMaxImuOffsetMm << " mm from its segment's origin";
+    m.problem("p_seg_imu_mm", os.str());
+  }
   return s;
 }
 
 FingerModel read_finger(const YamlMap& m, Finger f) {
   FingerModel fm;
   fm.root_centre_mm = m.get<Vec3d>("root_centre_mm");
+  if (m.node("root_centre_mm").IsSequence() && m.node("root_centre_mm").size() == 3 &&
+      !(fm.root_centre_mm.norm() <= kMaxRootCentreMm)) {
+    std::ostringstream os;
+    os << "(" << fm.root_centre_mm.norm() << " mm from the hand IMU): expected at most "
+       << kMaxRootCentreMm << " mm";
+    m.problem("root_centre_mm", os.str());
+  }
   const YamlMap segs = m.map("segments", " {" + part_list(f, false) + "}");
   const YamlMap joints = m.map("joints", " {" + part_list(f, true) + "}");
   for (int k = 0; k < kSegmentsPerFinger; ++k) {
@@ -76,9 +97,36 @@ void check_matrices(const YamlMap& im, const ImuIntrinsics& in) {
       {"gyr_scale_misalignment", &in.gyr_scale_misalignment},
       {"acc_scale_misalignment", &in.acc_scale_misalignment},
       {"mag_soft_iron", &in.mag_soft_iron}};
-  for (const auto& [key, mat] : matrices)
-    if (*mat && !((*mat)->determinant() > 0))
+  for (const auto& [key, mat] : matrices) {
+    if (!*mat) continue;
+    if (!((*mat)->determinant() > 0)) {
       im.problem(key, "expected an invertible matrix with a positive determinant");
+      continue;
+    }
+    // A correction of a chip's scale and misalignment (or of soft iron) is near the identity;
+    // 57.3 on the diagonal is a degrees-for-radians slip, 1e100 a broken file.
+    const double limit = std::string(key) == "mag_soft_iron" ? kMaxSoftIronDeviation
+                                                             : kMaxScaleMisalignmentDeviation;
+    const double dev = (**mat - Mat3d::Identity()).cwiseAbs().maxCoeff();
+    if (!(dev <= limit)) {
+      std::ostringstream os;
+      os << "found an entry " << dev << " from the identity's, expected a correction within "
+         << limit << " of the identity in every entry";
+      im.problem(key, os.str());
+    }
+  }
+  const std::pair<const char*, std::pair<const std::optional<Vec3d>*, double>> vectors[] = {
+      {"gyr_bias_rad_s", {&in.gyr_bias_rad_s, kMaxGyrBiasRadS}},
+      {"acc_bias_m_s2", {&in.acc_bias_m_s2, kMaxAccBiasMS2}},
+      {"mag_hard_iron_ut", {&in.mag_hard_iron_ut, kMaxHardIronUt}}};
+  for (const auto& [key, vb] : vectors) {
+    const auto& [v, limit] = vb;
+    if (*v && !((*v)->cwiseAbs().maxCoeff() <= limit)) {
+      std::ostringstream os;
+      os << "found " << (*v)->cwiseAbs().maxCoeff() << " on an axis, expected at most " << limit;
+      im.problem(key, os.str());
+    }
+  }
 }
 
 std::string all_sensor_names() {

@@ -43,15 +43,36 @@ std::vector<std::string> validate(const HandModel& model) {
     const FingerModel& fm = model.finger(f);
     const std::string base = "fingers." + std::string(finger_name(f));
     check_finite(fm.root_centre_mm, base + ".root_centre_mm", problems);
+    if (fm.root_centre_mm.allFinite() &&
+        fm.root_centre_mm.norm() > model_bounds::kMaxRootCentreMm) {
+      std::ostringstream os;
+      os << base << ".root_centre_mm = " << fmt_vec(fm.root_centre_mm) << ": expected at most "
+         << model_bounds::kMaxRootCentreMm << " mm from the hand IMU";
+      problems.push_back(os.str());
+    }
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const SegmentModel& s = fm.segments[k];
       const std::string sp = base + ".segments." + std::string(segment_part_name(f, k));
       check_finite(s.next_centre_mm, sp + ".next_centre_mm", problems);
       check_finite(s.p_seg_imu_mm, sp + ".p_seg_imu_mm", problems);
-      if (s.next_centre_mm.allFinite() && s.length_mm() < 3.0) {
+      if (s.next_centre_mm.allFinite() && s.length_mm() < model_bounds::kMinSegmentLengthMm) {
         std::ostringstream os;
         os << sp << ".next_centre_mm = " << fmt_vec(s.next_centre_mm) << " (length "
-           << s.length_mm() << " mm): the segment must be at least 3 mm long";
+           << s.length_mm() << " mm): the segment must be at least "
+           << model_bounds::kMinSegmentLengthMm << " mm long";
+        problems.push_back(os.str());
+      }
+      if (s.next_centre_mm.allFinite() && s.length_mm() > model_bounds::kMaxSegmentLengthMm) {
+        std::ostringstream os;
+        os << sp << ".next_centre_mm = " << fmt_vec(s.next_centre_mm) << " (length "
+           << s.length_mm() << " mm): expected a segment at most "
+           << model_bounds::kMaxSegmentLengthMm << " mm long";
+        problems.push_back(os.str());
+      }
+      if (s.p_seg_imu_mm.allFinite() && s.p_seg_imu_mm.norm() > model_bounds::kMaxImuOffsetMm) {
+        std::ostringstream os;
+        os << sp << ".p_seg_imu_mm = " << fmt_vec(s.p_seg_imu_mm) << ": expected an IMU at most "
+           << model_bounds::kMaxImuOffsetMm << " mm from its segment's origin";
         problems.push_back(os.str());
       }
       check_quat(s.q_seg_imu, sp + ".q_seg_imu", problems);

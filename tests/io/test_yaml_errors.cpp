@@ -97,6 +97,39 @@ TEST(ModelYamlErrors, TooShortSegment) {
               HasSubstr("(length 2.5 mm): the segment must be at least 3 mm long"));
 }
 
+TEST(ModelYamlErrors, ValuesThatDescribeNoHandOrChip) {
+  // Bounds (docs/formats.md): beyond them the file is broken or in the wrong unit, and the
+  // estimator would write infinite or empty rows marked valid.
+  EXPECT_THAT(model_error(replaced(kModel, "distal: {next_centre_mm: [0, 20, 0]",
+                                   "distal: {next_centre_mm: [0, 1e300, 0]")),
+              HasSubstr("expected a segment at most 200 mm long"));
+  EXPECT_THAT(
+      model_error(replaced(kModel, "p_seg_imu_mm: [5, 10, 0]", "p_seg_imu_mm: [5, 1e3, 0]")),
+      HasSubstr("expected an IMU at most 100 mm from its segment's origin"));
+  EXPECT_THAT(
+      model_error(replaced(kModel, "root_centre_mm: [-8.0, 62.0, -12.0]",
+                           "root_centre_mm: [-8.0, 620.0, -12.0]")),
+      HasSubstr("fingers.index.root_centre_mm = [-8.0, 620.0, -12.0] (620.168 mm from the hand "
+                "IMU): expected at most 300 mm"));
+  const std::string in = kModel + "intrinsics:\n  index_distal:\n";
+  EXPECT_THAT(model_error(in + "    gyr_bias_rad_s: [1e308, 0, 0]\n"),
+              HasSubstr("found 1e+308 on an axis, expected at most 2"));
+  EXPECT_THAT(model_error(in + "    acc_bias_m_s2: [0, -9.81, 0]\n"),
+              HasSubstr("expected at most 5"));
+  EXPECT_THAT(model_error(in + "    mag_hard_iron_ut: [0, 0, 5000]\n"),
+              HasSubstr("expected at most 1000"));
+  EXPECT_THAT(model_error(in + "    gyr_scale_misalignment: [[57.3, 0, 0], [0, 57.3, 0], [0, 0, "
+                               "57.3]]\n"),
+              HasSubstr("found an entry 56.3 from the identity's, expected a correction within 0.5 "
+                        "of the identity in every entry"));
+  EXPECT_THAT(model_error(in + "    mag_soft_iron: [[3, 0, 0], [0, 1, 0], [0, 0, 1]]\n"),
+              HasSubstr("expected a correction within 1 of the identity"));
+  // Near-identity corrections, as a chip's and the simulator's are, pass.
+  EXPECT_NO_THROW(parse_model(in + "    gyr_scale_misalignment: [[1.02, 0.01, 0], [0, 0.98, 0], "
+                                   "[0, -0.01, 1]]\n    gyr_bias_rad_s: [0.03, -0.02, 0.1]\n",
+                              "model.yaml"));
+}
+
 TEST(ModelYamlErrors, MissingSegmentOrJoint) {
   const std::string m = model_error(
       replaced(kModel,

@@ -132,6 +132,21 @@ struct HandModel {
   Quatd q_seg_imu(SensorId s) const;
 };
 
+/// Bounds of a hand model's values (docs/formats.md). Beyond them a value describes no hand or
+/// chip: a broken file or a unit slip, which the estimator would turn into infinite or empty
+/// rows. The model reader and validate() refuse them.
+namespace model_bounds {
+inline constexpr double kMinSegmentLengthMm = 3.0;
+inline constexpr double kMaxSegmentLengthMm = 200.0;
+inline constexpr double kMaxImuOffsetMm = 100.0;               ///< |p_seg_imu_mm|
+inline constexpr double kMaxRootCentreMm = 300.0;              ///< |root_centre_mm|
+inline constexpr double kMaxScaleMisalignmentDeviation = 0.5;  ///< max |T - I| entry
+inline constexpr double kMaxSoftIronDeviation = 1.0;           ///< max |D - I| entry
+inline constexpr double kMaxGyrBiasRadS = 2.0;                 ///< per axis
+inline constexpr double kMaxAccBiasMS2 = 5.0;                  ///< per axis
+inline constexpr double kMaxHardIronUt = 1000.0;               ///< per axis
+}  // namespace model_bounds
+
 /// Problems found by validate(): each names the key path, the value and the rule broken, e.g.
 /// "fingers.index.segments.medial.next_centre_mm = [0, 2, 0] (length 2 mm): must be >= 3 mm".
 /// Empty when the model is valid.
