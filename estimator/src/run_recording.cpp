@@ -1,4 +1,5 @@
 // `handkin run`: the batch and streaming driver of HandEstimator (the same code path).
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <iostream>
@@ -64,7 +65,9 @@ void run_recording(const HandModel& model, const EstimatorParams& params,
     }
   };
   ImuSample s;
+  std::array<bool, kNumSensors> seen{};  // a gyroscope sample of each sensor arrived
   while (reader->next(s)) {
+    if (s.has_gyr && s.sensor < kNumSensors) seen[s.sensor] = true;
     try {
       est.push(s);
     } catch (const std::invalid_argument& ex) {
@@ -76,6 +79,23 @@ void run_recording(const HandModel& model, const EstimatorParams& params,
   est.finish();  // end of input: the last instant
   drain();
   if (consumer_gone) return;
+  // Nothing estimated is bad input, not an empty result; a finger never estimated is named.
+  if (!seen[kHandSensor])
+    io::throw_input_error(reader->name(), 0,
+                          "no 'hand' rows with a gyroscope: expected the hand IMU, which every "
+                          "estimate needs (SPEC §1)");
+  for (Finger f : kAllFingers) {
+    std::string missing;  // (rows of a finger the model lacks: the estimator warns as they come)
+    for (int k = 0; k < kSegmentsPerFinger; ++k) {
+      const SensorId id = sensor_id(f, k);
+      if (model.has_finger(f) && !seen[id])
+        missing += (missing.empty() ? "" : ", ") + sensor_name(id);
+    }
+    if (!missing.empty())
+      io::warn(reader->name() + ": no " + missing + " rows: the " + std::string(finger_name(f)) +
+               " finger was not estimated (" + std::string(finger_name(f)) +
+               "_valid is 0 on every row)");
+  }
   writer->commit();
   check_out();
 }

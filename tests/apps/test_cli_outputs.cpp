@@ -80,4 +80,26 @@ TEST_F(CliOutputs, RunAndEvalRefuseABadOutput) {
   EXPECT_THAT(err_, HasSubstr("--out: found the file"));
 }
 
+TEST_F(CliOutputs, RunWithoutTheHandIsAnErrorAndAFingerNeverEstimatedIsNamed) {
+  // A recording of the index only, run with a five-finger model: four fingers named as never
+  // estimated. The same rows without the hand IMU: nothing can be estimated, exit 2.
+  const fs::path five = recording("five", "flexion", 3);
+  EXPECT_EQ(run("simulate --protocol flexion --seed 3 --fingers thumb --duration-s 2 --out '" +
+                (dir_ / "thumb").string() + "'"),
+            0);
+  const std::string model = " --model '" + (five / "truth.yaml").string() + "'";
+  EXPECT_EQ(run("run" + model + " --out '" + (dir_ / "a.csv").string() + "' '" +
+                (dir_ / "thumb").string() + "'"),
+            0)
+      << err_;
+  EXPECT_THAT(err_, HasSubstr("no index_proximal, index_medial, index_distal rows: the index "
+                              "finger was not estimated (index_valid is 0 on every row)"));
+  EXPECT_THAT(err_, ::testing::Not(HasSubstr("the thumb finger was not estimated")));
+  std::ofstream(dir_ / "nohand.csv")
+      << "timestamp_ns,sensor,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z,mag_x,mag_y,mag_z\n"
+         "1000000000,index_proximal,0.1,0,0,0,0,9.81,,,\n";
+  EXPECT_EQ(run("run" + model + " --out - - < '" + (dir_ / "nohand.csv").string() + "'"), 2);
+  EXPECT_THAT(err_, HasSubstr("<stdin>: no 'hand' rows with a gyroscope"));
+}
+
 }  // namespace
