@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "handkin/io/errors.h"
+#include "handkin/io/yaml_util.h"
 
 namespace handkin {
 namespace {
@@ -227,11 +228,7 @@ EstimatorParams parse_estimator_params(const std::string& yaml_text, const std::
 }
 
 EstimatorParams read_estimator_params(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) io::throw_input_error(file.string(), 0, "cannot open the estimator configuration");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_estimator_params(ss.str(), file.string());
+  return parse_estimator_params(io::read_text_file(file), file.string());
 }
 
 std::string estimator_params_to_yaml(const EstimatorParams& params) {

@@ -21,6 +21,7 @@
 #include "handkin/io/errors.h"
 #include "handkin/io/model_yaml.h"
 #include "handkin/io/recording.h"
+#include "handkin/io/yaml_util.h"
 
 namespace handkin::eval {
 
@@ -266,11 +267,7 @@ Manifest parse_manifest(const std::string& text, const std::string& file, const 
 }
 
 Manifest read_manifest(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) io::throw_input_error(file.string(), 0, "cannot open: expected a manifest YAML file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_manifest(ss.str(), file.string(), file.parent_path());
+  return parse_manifest(io::read_text_file(file), file.string(), file.parent_path());
 }
 
 Manifest manifest_from_tree(const fs::path& root, const std::vector<std::string>& methods) {

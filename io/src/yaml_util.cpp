@@ -548,10 +548,19 @@ std::string read_text_file(const std::filesystem::path& file) {
     throw_input_error(file.string(), 0, "is a folder, expected a file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw_input_error(file.string(), 0, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  // Read in pieces, up to the cap: a YAML document holds ~250 bytes of nodes per byte of list
+  // text, and a device (/dev/zero) or a runaway file would otherwise take all memory.
+  std::string text;
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxYamlFileBytes)
+      throw_input_error(file.string(), 0,
+                        "larger than " + std::to_string(kMaxYamlFileBytes >> 20) +
+                            " MiB: expected a YAML file of at most that size");
+  }
   if (in.bad()) throw_input_error(file.string(), 0, "read error");
-  return ss.str();
+  return text;
 }
 
 std::string yaml_quote(const std::string& s) {

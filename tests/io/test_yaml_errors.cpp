@@ -207,6 +207,23 @@ TEST(ModelYamlErrors, MissingFile) {
               HasSubstr("none.yaml: cannot open: No such file"));
 }
 
+TEST(ModelYamlErrors, AFileOverTheCapOrAnEndlessDeviceIsRefusedUnread) {
+  // yaml-cpp holds ~250 bytes per byte of a list: a runaway file or /dev/zero would take all
+  // memory. A file one byte over the cap is refused, one at the cap is read (and parsed).
+  test::TempDir dir;
+  const std::string pad = "\n# padding\n";
+  std::string text = kModel + pad;
+  text += std::string(kMaxYamlFileBytes - text.size(), ' ');
+  test::write_text(dir / "at_cap.yaml", text);
+  EXPECT_NO_THROW(read_model(dir / "at_cap.yaml"));
+  test::write_text(dir / "over.yaml", text + " ");
+  EXPECT_THAT(test::input_error_of([&] { read_model(dir / "over.yaml"); }),
+              HasSubstr("over.yaml: larger than 4 MiB: expected a YAML file of at most that size"));
+  if (std::filesystem::exists("/dev/zero")) {
+    EXPECT_THAT(test::input_error_of([&] { read_model("/dev/zero"); }), HasSubstr("larger than"));
+  }
+}
+
 TEST(ModelYamlErrors, OptionalBlocks) {
   EXPECT_THAT(
       model_error(kModel + "intrinsics:\n  index_medial:\n    mag_hard_iron_ut: [1, 2, 3]\n"),

@@ -129,6 +129,9 @@ auto guard_yaml(const std::string& name, F&& parse) -> decltype(parse());
 YAML::Node parse_yaml_text(const std::string& text, const std::string& name);
 
 /// Reads a whole (small) text file; InputError when it cannot be read.
+/// The largest YAML file read (models, recording.yaml, chip calibrations, estimator
+/// configurations, manifests): 4 MiB, a hundred times a full model with every optional block.
+inline constexpr std::size_t kMaxYamlFileBytes = std::size_t{4} << 20;
 std::string read_text_file(const std::filesystem::path& file);
 
 /// Quotes a string for YAML output when needed (plain when it is a simple word that does not read
