@@ -18,6 +18,9 @@ namespace {
 
 enum class Rule { kPositive, kNonNegative, kAny, kFraction };
 
+constexpr double kMaxSetting = 1e6;
+constexpr double kMinPositiveSetting = 1e-12;
+
 struct Entry {
   std::string section;  ///< "" for top level
   std::string key;
@@ -35,7 +38,7 @@ std::vector<Entry> entries(EstimatorParams& p) {
     e.push_back({sec, key, nullptr, v, Rule::kAny});
   };
   using R = Rule;
-  num("", "default_gyr_range_dps", &p.default_gyr_range_dps, R::kAny);
+  num("", "default_gyr_range_dps", &p.default_gyr_range_dps, R::kAny);  // <= 0: no clipping
   num("", "sensor_timeout_s", &p.sensor_timeout_s, R::kPositive);
   auto& f = p.finger;
   num("finger", "gyr_noise_rad_s_sqrt_hz", &f.gyr_noise_rad_s_sqrt_hz, R::kPositive);
@@ -80,37 +83,37 @@ std::vector<Entry> entries(EstimatorParams& p) {
   num("finger", "clip_rate_noise_rad_s_sqrt_hz", &f.clip_rate_noise_rad_s_sqrt_hz, R::kPositive);
   num("finger", "max_dt_s", &f.max_dt_s, R::kPositive);
   auto& h = p.hand;
-  num("hand", "gravity_m_s2", &h.gravity_m_s2, R::kAny);
-  num("hand", "init_window_s", &h.init_window_s, R::kAny);
-  num("hand", "init_tilt_sigma_rad", &h.init_tilt_sigma_rad, R::kAny);
-  num("hand", "init_heading_sigma_rad", &h.init_heading_sigma_rad, R::kAny);
-  num("hand", "init_bias_sigma_rad_s", &h.init_bias_sigma_rad_s, R::kAny);
-  num("hand", "gyr_noise_rad_s_sqrt_hz", &h.gyr_noise_rad_s_sqrt_hz, R::kAny);
-  num("hand", "gyr_bias_rw_rad_s2_sqrt_hz", &h.gyr_bias_rw_rad_s2_sqrt_hz, R::kAny);
-  num("hand", "max_dt_s", &h.max_dt_s, R::kAny);
-  num("hand", "acc_noise_rad", &h.acc_noise_rad, R::kAny);
-  num("hand", "acc_gate_m_s2", &h.acc_gate_m_s2, R::kAny);
-  num("hand", "acc_norm_inflation", &h.acc_norm_inflation, R::kAny);
-  num("hand", "acc_rest_noise_rad", &h.acc_rest_noise_rad, R::kAny);
-  num("hand", "acc_noise_m_s2_sqrt_hz", &h.acc_noise_m_s2_sqrt_hz, R::kAny);
-  num("hand", "vel_aid_sigma_m_s", &h.vel_aid_sigma_m_s, R::kAny);
-  num("hand", "vel_aid_tau_s", &h.vel_aid_tau_s, R::kAny);
-  num("hand", "zupt_sigma_m_s", &h.zupt_sigma_m_s, R::kAny);
-  num("hand", "mag_heading_noise_rad", &h.mag_heading_noise_rad, R::kAny);
-  num("hand", "mag_norm_gate_rel", &h.mag_norm_gate_rel, R::kAny);
-  num("hand", "mag_dip_gate_rad", &h.mag_dip_gate_rad, R::kAny);
-  num("hand", "mag_gate_inflation", &h.mag_gate_inflation, R::kAny);
-  num("hand", "mag_min_horizontal_ut", &h.mag_min_horizontal_ut, R::kAny);
-  num("hand", "mag_new_reference_s", &h.mag_new_reference_s, R::kAny);
-  num("hand", "mag_reference_tau_s", &h.mag_reference_tau_s, R::kAny);
+  num("hand", "gravity_m_s2", &h.gravity_m_s2, R::kPositive);
+  num("hand", "init_window_s", &h.init_window_s, R::kPositive);
+  num("hand", "init_tilt_sigma_rad", &h.init_tilt_sigma_rad, R::kPositive);
+  num("hand", "init_heading_sigma_rad", &h.init_heading_sigma_rad, R::kPositive);
+  num("hand", "init_bias_sigma_rad_s", &h.init_bias_sigma_rad_s, R::kPositive);
+  num("hand", "gyr_noise_rad_s_sqrt_hz", &h.gyr_noise_rad_s_sqrt_hz, R::kPositive);
+  num("hand", "gyr_bias_rw_rad_s2_sqrt_hz", &h.gyr_bias_rw_rad_s2_sqrt_hz, R::kNonNegative);
+  num("hand", "max_dt_s", &h.max_dt_s, R::kPositive);
+  num("hand", "acc_noise_rad", &h.acc_noise_rad, R::kNonNegative);
+  num("hand", "acc_gate_m_s2", &h.acc_gate_m_s2, R::kPositive);
+  num("hand", "acc_norm_inflation", &h.acc_norm_inflation, R::kNonNegative);
+  num("hand", "acc_rest_noise_rad", &h.acc_rest_noise_rad, R::kNonNegative);
+  num("hand", "acc_noise_m_s2_sqrt_hz", &h.acc_noise_m_s2_sqrt_hz, R::kPositive);
+  num("hand", "vel_aid_sigma_m_s", &h.vel_aid_sigma_m_s, R::kPositive);
+  num("hand", "vel_aid_tau_s", &h.vel_aid_tau_s, R::kPositive);
+  num("hand", "zupt_sigma_m_s", &h.zupt_sigma_m_s, R::kPositive);
+  num("hand", "mag_heading_noise_rad", &h.mag_heading_noise_rad, R::kPositive);
+  num("hand", "mag_norm_gate_rel", &h.mag_norm_gate_rel, R::kPositive);
+  num("hand", "mag_dip_gate_rad", &h.mag_dip_gate_rad, R::kPositive);
+  num("hand", "mag_gate_inflation", &h.mag_gate_inflation, R::kNonNegative);
+  num("hand", "mag_min_horizontal_ut", &h.mag_min_horizontal_ut, R::kNonNegative);
+  num("hand", "mag_new_reference_s", &h.mag_new_reference_s, R::kPositive);
+  num("hand", "mag_reference_tau_s", &h.mag_reference_tau_s, R::kPositive);
   flag("hand", "mag_skip_held", &h.mag_skip_held);
-  num("hand", "rest_gyr_rad_s", &h.rest_gyr_rad_s, R::kAny);
-  num("hand", "rest_acc_dev_m_s2", &h.rest_acc_dev_m_s2, R::kAny);
-  num("hand", "rest_acc_norm_m_s2", &h.rest_acc_norm_m_s2, R::kAny);
-  num("hand", "rest_acc_lowpass_tau_s", &h.rest_acc_lowpass_tau_s, R::kAny);
-  num("hand", "rest_min_s", &h.rest_min_s, R::kAny);
-  num("hand", "rest_bias_noise_rad_s", &h.rest_bias_noise_rad_s, R::kAny);
-  num("hand", "position_valid_s", &h.position_valid_s, R::kAny);
+  num("hand", "rest_gyr_rad_s", &h.rest_gyr_rad_s, R::kNonNegative);
+  num("hand", "rest_acc_dev_m_s2", &h.rest_acc_dev_m_s2, R::kNonNegative);
+  num("hand", "rest_acc_norm_m_s2", &h.rest_acc_norm_m_s2, R::kNonNegative);
+  num("hand", "rest_acc_lowpass_tau_s", &h.rest_acc_lowpass_tau_s, R::kPositive);
+  num("hand", "rest_min_s", &h.rest_min_s, R::kNonNegative);
+  num("hand", "rest_bias_noise_rad_s", &h.rest_bias_noise_rad_s, R::kNonNegative);
+  num("hand", "position_valid_s", &h.position_valid_s, R::kNonNegative);
   return e;
 }
 
@@ -202,9 +205,16 @@ EstimatorParams parse_estimator_params(const std::string& yaml_text, const std::
       continue;
     }
     const std::string found = path + " = " + n.Scalar() + line_of(n);
+    // Every setting is a noise, a gate, a time or a rate of a hand: beyond 1e6 in its unit it
+    // overflows the filter (a 1e10 s timeout in int64 ns) or makes every row empty.
+    if (std::abs(v) > kMaxSetting) {
+      problems.push_back(found + ": must be at most 1e6 in size");
+      continue;
+    }
     switch (e.rule) {
       case Rule::kPositive:
-        if (!(v > 0.0)) problems.push_back(found + ": must be > 0");
+        if (!(v >= kMinPositiveSetting))
+          problems.push_back(found + (v > 0.0 ? ": must be at least 1e-12" : ": must be > 0"));
         break;
       case Rule::kNonNegative:
         if (!(v >= 0.0)) problems.push_back(found + ": must be >= 0");

@@ -84,6 +84,29 @@ TEST(EstimatorParams, UnknownMissingAndBadValuesAreErrorsWithTheirPath) {
   EXPECT_NE(with("constraint_sigma_per_flex", "-0.5").find("must be >= 0"), std::string::npos);
   EXPECT_EQ(with("constraint_sigma_per_flex", "1"), "");
 
+  // The hand section too, and no setting beyond 1e6 in size or a positive one below 1e-12 (a
+  // 1e10 s sensor timeout overflowed int64 nanoseconds; 1e300 noise made every row empty).
+  auto hand_with = [&](const std::string& key, const std::string& value) {
+    std::string t = good;
+    const auto at = t.find("  " + key + ": ", t.find("hand:\n"));
+    t.replace(at, t.find('\n', at) - at, "  " + key + ": " + value);
+    return error_of(t);
+  };
+  EXPECT_NE(hand_with("gravity_m_s2", "-9.81").find("hand.gravity_m_s2 = -9.81"),
+            std::string::npos);
+  EXPECT_NE(hand_with("max_dt_s", "0").find("must be > 0"), std::string::npos);
+  EXPECT_NE(hand_with("zupt_sigma_m_s", "-1").find("hand.zupt_sigma_m_s = -1"), std::string::npos);
+  EXPECT_EQ(hand_with("acc_noise_rad", "0"), "");  // 0: the default
+  EXPECT_NE(hand_with("gyr_noise_rad_s_sqrt_hz", "1e300").find("must be at most 1e6 in size"),
+            std::string::npos);
+  EXPECT_NE(hand_with("acc_noise_m_s2_sqrt_hz", "1e-300").find("must be at least 1e-12"),
+            std::string::npos);
+  std::string timeout = good;
+  const auto p4 = timeout.find("sensor_timeout_s: ");
+  timeout.replace(p4, timeout.find('\n', p4) - p4, "sensor_timeout_s: 1e10");
+  EXPECT_NE(error_of(timeout).find("sensor_timeout_s = 1e10"), std::string::npos)
+      << error_of(timeout);
+
   EXPECT_NE(error_of("format: other\n").find("format"), std::string::npos);
   EXPECT_NE(error_of("[1, 2").find("not valid YAML"), std::string::npos);
 }
