@@ -84,6 +84,21 @@ HandModel fit(const std::vector<CalibRecording>& given, const FitOptions& option
                          all.front().name +
                              ": only 'static' recordings given: expected a calibration recording "
                              "(flat pose and motion) as well");
+  // A finger with some but not all of its IMUs cannot be fitted: say so rather than drop it.
+  for (Finger f : kAllFingers) {
+    std::string present, missing;
+    for (int k = 0; k < kSegmentsPerFinger; ++k) {
+      const SensorId id = sensor_id(f, k);
+      const bool has = std::any_of(motion.begin(), motion.end(),
+                                   [&](const CalibRecording& r) { return r.has_sensor(id); });
+      (has ? present : missing) +=
+          (((has ? present : missing).empty()) ? "" : ", ") + sensor_name(id);
+    }
+    if (!present.empty() && !missing.empty())
+      io::warn(motion.front().name + ": " + present + " but no " + missing + " rows: the " +
+               std::string(finger_name(f)) +
+               " finger is not fitted (a finger needs its three IMUs and the hand's)");
+  }
   // Without a labelled flex phase anywhere, the motions in which the long fingers flex together
   // stand in for it (data.h, detect_flexion).
   const bool any_flex = std::any_of(motion.begin(), motion.end(), [](const CalibRecording& r) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "handkin/calib/steps.h"
+#include "handkin/io/errors.h"
 
 namespace handkin::calib {
 namespace {
@@ -596,11 +597,18 @@ std::optional<AttitudeMagCalibration> fit_magnetometer_attitude(
   for (const MagAttitudeSample& c : clean) clean_ptr.push_back(&c);
   ceres::Problem problem;
   build(problem, sigma, sigma_a, clean_ptr, false);
-  std::vector<double*> blocks = {p.s, p.h, p.f};
-  for (int k = 0; k < K; ++k) blocks.push_back(&p.psi[k]);
-  for (int k = 0; k < K; ++k) blocks.push_back(p.db[k].data());
-  if (opt.fit_gyr_scale) blocks.push_back(p.e);
-  if (opt.use_accelerometer) blocks.push_back(p.ba);
+  std::vector<double*> wanted = {p.s, p.h, p.f};
+  for (int k = 0; k < K; ++k) wanted.push_back(&p.psi[k]);
+  for (int k = 0; k < K; ++k) wanted.push_back(p.db[k].data());
+  if (opt.fit_gyr_scale) wanted.push_back(p.e);
+  if (opt.use_accelerometer) wanted.push_back(p.ba);
+  // A piece whose samples were all dropped as outliers above has no residual, so its blocks are
+  // not in the problem (Ceres aborts on an unknown block): the information covers the others.
+  // s and h come first, so the hard iron's rows stay at 6-8.
+  std::vector<double*> blocks;
+  for (double* b : wanted)
+    if (problem.HasParameterBlock(b)) blocks.push_back(b);
+  if (blocks.size() < 2 || blocks[0] != p.s || blocks[1] != p.h) return out;
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
   ceres::CRSMatrix crs;
@@ -1004,10 +1012,18 @@ void add_intrinsics(const std::vector<CalibRecording>& recs, const FitOptions& o
   std::vector<double> gN, gK, aN, aK;
   for (const CalibRecording& r : recs) {
     if (r.meta.protocol != "static") continue;
+    const std::size_t before = gN.size() + aN.size();
+    std::size_t most = 0;
     for (SensorId s = 0; s < kNumSensors; ++s) {
       allan_per_axis(r.raw[s].gyr, gN, gK);
       allan_per_axis(r.raw[s].acc, aN, aK);
+      most = std::max({most, r.raw[s].gyr.v.size(), r.raw[s].acc.v.size()});
     }
+    if (gN.size() + aN.size() == before)
+      io::warn(r.name + ": a 'static' recording too short for the Allan variance (" +
+               std::to_string(most) +
+               " samples per channel at most, expected more than 1000; SPEC §7's static is "
+               "minutes long): it gives no noise densities");
   }
   std::optional<ImuNoise> noise;
   if (!gN.empty() && !aN.empty()) {

@@ -823,5 +823,26 @@ TEST(IntrinsicsSd, StillSensorGetsNoHardIronSd) {
   EXPECT_FALSE(fit_magnetometer(rec.raw[kHandSensor].mag.v).has_value());
 }
 
+TEST(AttitudeMagnetometer, AStaticRecordingOfAnotherGloveNeitherAbortsNorCounts) {
+  // A calibration of one glove (seed 3, index only) with a short static recording of another
+  // (seed 1, its hand magnetometer's hard iron elsewhere): every static sample is an outlier of
+  // the hand's attitude-aided fit, so its piece has no residual left. The information was
+  // evaluated over that piece's blocks too, which Ceres does not know: it aborted the program.
+  Simulated cal = simulated("calibration", 3, 0b00010);
+  sim::SimOptions so;
+  so.protocol = "static";
+  so.seed = 1;
+  so.duration_s = 3.0;
+  const sim::SimRecording st = sim::simulate(so);
+  FitOptions fo;
+  fo.uncertainty = false;
+  const HandModel m = fit({cal.cr, make_recording(st.meta, st.samples, "static")}, fo);
+  ASSERT_TRUE(m.intrinsics.count(kHandSensor));
+  ASSERT_TRUE(m.intrinsics.at(kHandSensor).mag_hard_iron_ut.has_value());
+  const Vec3d err = *m.intrinsics.at(kHandSensor).mag_hard_iron_ut -
+                    *cal.rec.truth.intrinsics.at(kHandSensor).mag_hard_iron_ut;
+  EXPECT_LT(err.norm(), 2.0) << err.transpose();  // the calibration's own glove, as alone
+}
+
 }  // namespace
 }  // namespace handkin::calib
