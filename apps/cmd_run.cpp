@@ -1,8 +1,11 @@
 // handkin run --model MODEL.yaml --out EST.csv [--config estimator.yaml] REC_DIR (SPEC §5-6).
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include "commands.h"
 #include "handkin/estimator/estimator_params.h"
@@ -10,6 +13,7 @@
 #include "handkin/io/atomic_file.h"
 #include "handkin/io/errors.h"
 #include "handkin/io/model_yaml.h"
+#include "handkin/io/recording.h"
 
 namespace handkin::apps {
 
@@ -36,7 +40,28 @@ Action add_run_command(CLI::App& root) {
                   "from standard input and streams one row out per instant in")
       ->required();
   return [opt] {
-    if (opt->out != "-") io::check_output_file(opt->out, "--out");
+    if (opt->out != "-") {
+      io::check_output_file(opt->out, "--out");
+      // Writing over an input (the recording's own files, the model, the configuration) would
+      // destroy it when the run commits.
+      std::vector<std::filesystem::path> inputs = {opt->model};
+      if (!opt->config.empty()) inputs.push_back(opt->config);
+      if (opt->rec != "-") {
+        const io::RecordingFiles files = io::find_recording(opt->rec);
+        inputs.insert(inputs.end(), {files.recording_yaml, files.imu});
+        if (files.reference) inputs.push_back(*files.reference);
+        if (files.truth) inputs.push_back(*files.truth);
+      }
+      std::error_code ec;
+      const std::filesystem::path out = std::filesystem::weakly_canonical(opt->out, ec);
+      for (const auto& in : inputs) {
+        std::error_code ec2;
+        if (!ec && out == std::filesystem::weakly_canonical(in, ec2) && !ec2)
+          io::throw_input_error("--out", 0,
+                                "found " + opt->out + ", one of the inputs (" + in.string() +
+                                    "), expected a new file for the estimates");
+      }
+    }
     const HandModel model = io::read_model(opt->model);
     // Writing to standard output: a reader that closes the pipe early (`| head`) must end the
     // run cleanly (exit status 0, no message), whatever SIGPIPE disposition was inherited, so

@@ -34,11 +34,14 @@ RecordingMeta parse_meta_unguarded(const std::string& yaml_text, const std::stri
   meta.subject = root.get_optional<std::string>("subject").value_or("");
   meta.description = root.get_optional<std::string>("description").value_or("");
   meta.gyr_range_dps = root.get_optional<double>("gyr_range_dps");
-  if (meta.gyr_range_dps && *meta.gyr_range_dps <= 0)
-    root.problem("gyr_range_dps", "expected a full-scale range > 0 in degrees per second");
+  // Full scales of MEMS gyroscopes run from 125 to a few thousand deg/s, of accelerometers from
+  // 2 to 400 g: far outside, every sample would read as clipped (or none could be).
+  if (meta.gyr_range_dps && !(*meta.gyr_range_dps >= 10.0 && *meta.gyr_range_dps <= 1e5))
+    root.problem("gyr_range_dps",
+                 "expected a full-scale range in degrees per second, from 10 to 100000");
   meta.acc_range_g = root.get_optional<double>("acc_range_g");
-  if (meta.acc_range_g && *meta.acc_range_g <= 0)
-    root.problem("acc_range_g", "expected a full-scale range > 0 in g");
+  if (meta.acc_range_g && !(*meta.acc_range_g >= 0.5 && *meta.acc_range_g <= 1e4))
+    root.problem("acc_range_g", "expected a full-scale range in g, from 0.5 to 10000");
   for (const YamlMap& p : root.list_of_maps("phases", false)) {
     Phase ph;
     ph.label = p.get<std::string>("label");

@@ -74,6 +74,13 @@ TEST_F(CliOutputs, RunAndEvalRefuseABadOutput) {
                 rec.string() + "'"),
             2);
   EXPECT_THAT(err_, HasSubstr("cannot create the file (File name too long)"));
+  for (const char* input : {"truth.yaml", "imu.csv.gz", "recording.yaml"}) {
+    EXPECT_EQ(run("run" + model + " --out '" + (rec / input).string() + "' '" + rec.string() + "'"),
+              2)
+        << input;
+    EXPECT_THAT(err_, HasSubstr("one of the inputs")) << input;
+  }
+  EXPECT_TRUE(fs::exists(rec / "imu.csv.gz"));
   EXPECT_EQ(run("eval --tree '" + dir_.string() + "' --method truth --out '" +
                 (rec / "recording.yaml").string() + "'"),
             2);

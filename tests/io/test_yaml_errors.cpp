@@ -308,6 +308,14 @@ TEST(RecordingMetaErrors, Rules) {
             "run1/recording.yaml:7: phases[0].end_s = -1: expected end_s >= start_s = 0");
   EXPECT_THAT(meta_error(replaced(kMeta, "gyr_range_dps: 2000", "gyr_range_dps: lots")),
               HasSubstr("run1/recording.yaml:5: gyr_range_dps = lots: expected a number"));
+  // A full scale no MEMS chip has (every sample would read as clipped, or none could).
+  for (const char* range : {"0", "-2000", "1e-300", "1e300"})
+    EXPECT_THAT(
+        meta_error(replaced(kMeta, "gyr_range_dps: 2000", std::string("gyr_range_dps: ") + range)),
+        HasSubstr("expected a full-scale range in degrees per second, from 10 to 100000"))
+        << range;
+  EXPECT_NO_THROW(
+      parse_recording_meta(replaced(kMeta, "gyr_range_dps: 2000", "gyr_range_dps: 125"), "r"));
   EXPECT_THAT(meta_error(kMeta + "sample_rate: 100\n"),
               HasSubstr("run1/recording.yaml:8: sample_rate: unknown key, expected one of: "
                         "format, side, protocol, subject, description, gyr_range_dps, "
