@@ -165,15 +165,27 @@ void HandEstimator::finish() {
   if (s_.have_time) process_instant_();
 }
 
+void HandEstimator::fault_warn_(const std::string& message) {
+  // A recording full of gaps would print a line per gap: the first kMaxFaultWarnings are listed,
+  // the rest only counted (the filters restart either way).
+  constexpr std::uint32_t kMaxFaultWarnings = 20;
+  ++s_.fault_warnings;
+  if (s_.fault_warnings < kMaxFaultWarnings) {
+    io::warn(message);
+  } else if (s_.fault_warnings == kMaxFaultWarnings) {
+    io::warn(message + " (further gaps and silences of this run are not listed)");
+  }
+}
+
 void HandEstimator::check_silence_(std::int64_t t) {
   // A gap in the timestamps of all sensors (no instant at all for longer than the timeout).
   const bool gap = s_.have_instant && t - s_.t_prev_instant_ns > timeout_ns_;
   if (gap) {
     ++s_.gaps;
-    io::warn("no samples from any sensor between " + std::to_string(s_.t_prev_instant_ns) +
-             " ns and " + std::to_string(t) + " ns (a gap of " +
-             seconds_text(t - s_.t_prev_instant_ns) + ", more than sensor_timeout_s = " +
-             seconds_text(timeout_ns_) + "): the hand and finger filters restart after it");
+    fault_warn_("no samples from any sensor between " + std::to_string(s_.t_prev_instant_ns) +
+                " ns and " + std::to_string(t) + " ns (a gap of " +
+                seconds_text(t - s_.t_prev_instant_ns) + ", more than sensor_timeout_s = " +
+                seconds_text(timeout_ns_) + "): the hand and finger filters restart after it");
   }
   s_.have_instant = true;
   s_.t_prev_instant_ns = t;
@@ -188,7 +200,7 @@ void HandEstimator::check_silence_(std::int64_t t) {
       const bool hand = id == kHandSensor;
       if (!here && !(s_.silent & bit)) {
         s_.silent |= bit;
-        io::warn(
+        fault_warn_(
             "sensor " + sensor_name(id) + " silent: no gyroscope sample since " +
             std::to_string(s_.last_gyr_ns[id]) + " ns (more than sensor_timeout_s = " +
             seconds_text(timeout_ns_) + " at " + std::to_string(t) + " ns); " +
@@ -196,10 +208,10 @@ void HandEstimator::check_silence_(std::int64_t t) {
                                 "the hand IMU is silent)")
                   : std::string(finger_name(sensor_finger(id))) + " is invalid until it returns"));
       } else if (here && ((s_.silent & bit) || !gap)) {
-        io::warn("sensor " + sensor_name(id) + " back at " + std::to_string(t) +
-                 " ns after a silence of " + seconds_text(t - s_.last_gyr_ns[id]) + "; " +
-                 (hand ? std::string("the hand filter and the fingers re-initialise")
-                       : std::string(finger_name(sensor_finger(id))) + " re-initialises"));
+        fault_warn_("sensor " + sensor_name(id) + " back at " + std::to_string(t) +
+                    " ns after a silence of " + seconds_text(t - s_.last_gyr_ns[id]) + "; " +
+                    (hand ? std::string("the hand filter and the fingers re-initialise")
+                          : std::string(finger_name(sensor_finger(id))) + " re-initialises"));
       }
     }
     if (here) {

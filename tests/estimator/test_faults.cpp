@@ -383,6 +383,20 @@ TEST_P(Gap, OfAllSensorsIsNamedAndBridgedByARestart) {
 
 INSTANTIATE_TEST_SUITE_P(HalfAndFiveSeconds, Gap, ::testing::Values(0.5, 5.0));
 
+TEST(Faults, ManyGapsAreListedUpToTwentyThenCounted) {
+  // 40 gaps of all sensors, 0.2 s each every 0.5 s: a line per gap would flood the log; the
+  // first 20 are listed (the 20th says the rest are not), the filters restart after each.
+  const auto& rec = free_rec();
+  const Result r = run(rec, without(rec, [&](const ImuSample&, double t) {
+                         return t >= 5.0 && t < 25.0 && std::fmod(t - 5.0, 0.5) < 0.2;
+                       }));
+  EXPECT_TRUE(r.covariances_ok);
+  ASSERT_EQ(r.warnings.size(), 20u);
+  EXPECT_THAT(r.warnings[0], HasSubstr("no samples from any sensor"));
+  EXPECT_THAT(r.warnings[19], HasSubstr("further gaps and silences of this run are not listed"));
+  EXPECT_THAT(r.warnings[18], ::testing::Not(HasSubstr("further gaps")));
+}
+
 TEST(Faults, MagneticDisturbanceIsFlaggedAndCostsLittle) {
   // The simulator's ferromagnetic object near the hand for a while (same seed, same subject).
   const sim::SimRecording clean_rec = simulate("flexion", 40.0, 2);

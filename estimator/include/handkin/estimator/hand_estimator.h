@@ -113,8 +113,9 @@ struct HandEstimatorState {
   bool have_instant = false;                            ///< an instant has been processed
   std::int64_t t_prev_instant_ns = 0;                   ///< time of the last processed instant
   std::array<std::int64_t, kNumSensors> last_gyr_ns{};  ///< last gyroscope sample per sensor
-  std::uint32_t gyr_seen = 0;  ///< bit per sensor: a gyroscope sample was seen
-  std::uint32_t silent = 0;    ///< bit per sensor: silent (warned), not yet back
+  std::uint32_t gyr_seen = 0;        ///< bit per sensor: a gyroscope sample was seen
+  std::uint32_t silent = 0;          ///< bit per sensor: silent (warned), not yet back
+  std::uint32_t fault_warnings = 0;  ///< gap and silence warnings given (the first 20 are)
   /// What a restarted filter keeps until it has re-initialised.
   struct Carry {
     bool pending = false;
@@ -173,6 +174,7 @@ class HandEstimator {
   /// Silence and gap bookkeeping of the instant at t (before the filters step): restarts the
   /// filters whose sensors were silent longer than the timeout.
   void check_silence_(std::int64_t t);
+  void fault_warn_(const std::string& message);
   void restart_finger_(int f);
   void restart_hand_();
   /// After the filters stepped: a restarted filter that has re-initialised gets its carry.
