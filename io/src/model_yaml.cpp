@@ -33,6 +33,17 @@ std::optional<Vec3d> sd_vec(const YamlMap& m, const std::string& key) {
   return v;
 }
 
+/// A problem "found <before>|v|<after>, expected at most LIMIT mm" when the 3-vector at `key`
+/// (read as `v`) is longer than `limit` (one of the model's bounds; NaN counts as longer).
+void check_norm_at_most(const YamlMap& m, const std::string& key, const Vec3d& v, double limit,
+                        const char* before, const char* after) {
+  const double n = v.stableNorm();  // no overflow to inf for 1e300
+  if (!(m.node(key).IsSequence() && m.node(key).size() == 3) || n <= limit) return;
+  std::ostringstream os;
+  os << "found " << before << n << after << ", expected at most " << limit << " mm";
+  m.problem(key, os.str());
+}
+
 SegmentModel read_segment(const YamlMap& m) {
   SegmentModel s;
   s.next_centre_mm = m.get<Vec3d>("next_centre_mm");
@@ -43,35 +54,20 @@ SegmentModel read_segment(const YamlMap& m) {
        << kMinSegmentLengthMm << " mm long";
     m.problem("next_centre_mm", os.str());
   }
-  if (m.node("next_centre_mm").IsSequence() && m.node("next_centre_mm").size() == 3 &&
-      s.length_mm() > kMaxSegmentLengthMm) {
-    std::ostringstream os;
-    os << "(length " << s.length_mm() << " mm): expected a segment at most " << kMaxSegmentLengthMm
-       << " mm long";
-    m.problem("next_centre_mm", os.str());
-  }
+  check_norm_at_most(m, "next_centre_mm", s.next_centre_mm, kMaxSegmentLengthMm, "a segment ",
+                     " mm long");
   s.q_seg_imu = m.get<Quatd>("q_seg_imu");
   s.p_seg_imu_mm = m.get<Vec3d>("p_seg_imu_mm");
-  if (m.node("p_seg_imu_mm").IsSequence() && m.node("p_seg_imu_mm").size() == 3 &&
-      !(s.p_seg_imu_mm.norm() <= kMaxImuOffsetMm)) {
-    std::ostringstream os;
-    os << "(" << s.p_seg_imu_mm.norm() << " mm from the joint centre): expected an IMU at most "
-       << kMaxImuOffsetMm << " mm from its segment's origin";
-    m.problem("p_seg_imu_mm", os.str());
-  }
+  check_norm_at_most(m, "p_seg_imu_mm", s.p_seg_imu_mm, kMaxImuOffsetMm, "the IMU ",
+                     " mm from its segment's origin");
   return s;
 }
 
 FingerModel read_finger(const YamlMap& m, Finger f) {
   FingerModel fm;
   fm.root_centre_mm = m.get<Vec3d>("root_centre_mm");
-  if (m.node("root_centre_mm").IsSequence() && m.node("root_centre_mm").size() == 3 &&
-      !(fm.root_centre_mm.norm() <= kMaxRootCentreMm)) {
-    std::ostringstream os;
-    os << "(" << fm.root_centre_mm.norm() << " mm from the hand IMU): expected at most "
-       << kMaxRootCentreMm << " mm";
-    m.problem("root_centre_mm", os.str());
-  }
+  check_norm_at_most(m, "root_centre_mm", fm.root_centre_mm, kMaxRootCentreMm, "",
+                     " mm from the hand IMU");
   const YamlMap segs = m.map("segments", " {" + part_list(f, false) + "}");
   const YamlMap joints = m.map("joints", " {" + part_list(f, true) + "}");
   for (int k = 0; k < kSegmentsPerFinger; ++k) {

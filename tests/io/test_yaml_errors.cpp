@@ -102,15 +102,15 @@ TEST(ModelYamlErrors, ValuesThatDescribeNoHandOrChip) {
   // estimator would write infinite or empty rows marked valid.
   EXPECT_THAT(model_error(replaced(kModel, "distal: {next_centre_mm: [0, 20, 0]",
                                    "distal: {next_centre_mm: [0, 1e300, 0]")),
-              HasSubstr("expected a segment at most 200 mm long"));
+              HasSubstr("found a segment 1e+300 mm long, expected at most 200 mm"));
   EXPECT_THAT(
       model_error(replaced(kModel, "p_seg_imu_mm: [5, 10, 0]", "p_seg_imu_mm: [5, 1e3, 0]")),
-      HasSubstr("expected an IMU at most 100 mm from its segment's origin"));
+      HasSubstr("found the IMU 1000.01 mm from its segment's origin, expected at most 100 mm"));
   EXPECT_THAT(
       model_error(replaced(kModel, "root_centre_mm: [-8.0, 62.0, -12.0]",
                            "root_centre_mm: [-8.0, 620.0, -12.0]")),
-      HasSubstr("fingers.index.root_centre_mm = [-8.0, 620.0, -12.0] (620.168 mm from the hand "
-                "IMU): expected at most 300 mm"));
+      HasSubstr("fingers.index.root_centre_mm = [-8.0, 620.0, -12.0]: found 620.168 mm from the "
+                "hand IMU, expected at most 300 mm"));
   const std::string in = kModel + "intrinsics:\n  index_distal:\n";
   EXPECT_THAT(model_error(in + "    gyr_bias_rad_s: [1e308, 0, 0]\n"),
               HasSubstr("found 1e+308 on an axis, expected at most 2"));
