@@ -91,8 +91,8 @@ HandModel fit(const std::vector<CalibRecording>& given, const FitOptions& option
       const SensorId id = sensor_id(f, k);
       const bool has = std::any_of(motion.begin(), motion.end(),
                                    [&](const CalibRecording& r) { return r.has_sensor(id); });
-      (has ? present : missing) +=
-          (((has ? present : missing).empty()) ? "" : ", ") + sensor_name(id);
+      std::string& list = has ? present : missing;
+      list += (list.empty() ? "" : ", ") + sensor_name(id);
     }
     if (!present.empty() && !missing.empty())
       io::warn(motion.front().name + ": " + present + " but no " + missing + " rows: the " +

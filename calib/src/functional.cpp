@@ -670,6 +670,11 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       const int i = joint_index(f, k);
       const SensorId par = parent_sensor(f, k), ch = sensor_id(f, k);
       js[i] = collect_joint_samples(recs, f, k, o);
+      if (diag) {
+        diag->hinge_samples[i] = js[i].hinge.size();
+        diag->lever_samples[i] = js[i].lever.size();
+        diag->parent_peak_rad_s[i] = js[i].parent_peak_rad_s;
+      }
       if (js[i].relative.size() >= kMinHingeSamples) {
         const AxisFit af = fit_relative_axes(js[i].relative, p.x[par], p.x[ch]);
         p.j_p[i] = af.j_p;
@@ -699,11 +704,6 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
           p.c_p[i] = -nominal_height_mm(f, k - 1) * p.x[ps] + 0.5 * len_p * y_p;
         }
         if (k == 0) unexcited_root[static_cast<int>(f)] = true;
-        if (diag) {
-          diag->hinge_samples[i] = js[i].hinge.size();
-          diag->lever_samples[i] = js[i].lever.size();
-          diag->parent_peak_rad_s[i] = js[i].parent_peak_rad_s;
-        }
         continue;
       }
       const std::array<Vec3d, 3> starts{Vec3d::Zero(), -8.0 * p.x[ch] - 0.5 * len * y_c,
@@ -721,11 +721,6 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       }
       p.c_p[i] = best.c_p;
       p.c_c[i] = best.c_c;
-      if (diag) {
-        diag->hinge_samples[i] = js[i].hinge.size();
-        diag->lever_samples[i] = js[i].lever.size();
-        diag->parent_peak_rad_s[i] = js[i].parent_peak_rad_s;
-      }
     }
   }
   // 3b. Root centres of root joints that did not move: the anthropometric MCP/CMC centre in H,
