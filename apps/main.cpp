@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
   // on stderr (never log files); HANDKIN_SOLVER_LOG=1 shows them all for debugging.
   FLAGS_logtostderr = true;
   const char* solver_log = std::getenv("HANDKIN_SOLVER_LOG");
-  FLAGS_minloglevel = solver_log && std::string(solver_log) == "1" ? google::GLOG_INFO
-                                                                    : google::GLOG_FATAL;
+  FLAGS_minloglevel =
+      solver_log && std::string(solver_log) == "1" ? google::GLOG_INFO : google::GLOG_FATAL;
   CLI::App app{
       "handkin: hand and finger kinematics from inertial and magnetic sensors.\n"
       "Fit a subject's hand model, run the online estimator, evaluate calibration and tracking.",
