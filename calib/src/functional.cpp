@@ -5,6 +5,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -602,6 +604,55 @@ Eigen::MatrixXd systematic_response(Refinement& ref, const std::vector<const dou
   return Y;
 }
 
+/// Where the middle-finger MCP centre lies, in the hand IMU's axes, when the middle finger
+/// carries no sensor: the anthropometric layout of the MCP centres (root_centre_mm) fitted to the
+/// centres that are known, in the plane perpendicular to H's x (a rotation about x, and a shift
+/// when two or more centres are known: the hand IMU's place on the dorsum is not the layout's),
+/// then the layout's middle MCP centre moved with it. H's y is the direction toward it (SPEC §2).
+/// `known[f]` says which fingers' root centres c_p holds. The long fingers are used when any is
+/// known, else the thumb's CMC. Empty when no centre is known.
+std::optional<Vec3d> middle_centre_from_layout(const FunctionalParams& p,
+                                               const std::array<bool, kNumFingers>& known) {
+  const Vec3d x = p.x[kHandSensor].normalized();
+  const Vec3d e1 = x.unitOrthogonal(), e2 = x.cross(e1);
+  const HandDimensions dims{p.L, p.B};
+  // Plane coordinates as complex numbers: H's (y, z) for the layout, (e1, e2) in the IMU; both
+  // bases turn positively about x, so a proper rotation maps one onto the other.
+  using C = std::complex<double>;
+  std::vector<C> a, b;
+  auto take = [&](Finger f) {
+    const Vec3d n = root_centre_mm(f, p.side, dims);
+    const Vec3d c = p.c_p[joint_index(f, 0)];
+    a.emplace_back(n.y(), n.z());
+    b.emplace_back(c.dot(e1), c.dot(e2));
+  };
+  for (Finger f : {Finger::kIndex, Finger::kRing, Finger::kLittle})
+    if (known[static_cast<int>(f)]) take(f);
+  if (a.empty() && known[static_cast<int>(Finger::kThumb)]) take(Finger::kThumb);
+  if (a.empty()) return std::nullopt;
+  C a_mean = 0.0, b_mean = 0.0;
+  if (a.size() >= 2) {
+    for (std::size_t i = 0; i < a.size(); ++i) a_mean += a[i], b_mean += b[i];
+    a_mean /= static_cast<double>(a.size());
+    b_mean /= static_cast<double>(b.size());
+  }
+  C cross = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) cross += std::conj(a[i] - a_mean) * (b[i] - b_mean);
+  if (std::abs(cross) < 1e-9) return std::nullopt;
+  const C turn = cross / std::abs(cross);
+  const Vec3d n_mid = root_centre_mm(Finger::kMiddle, p.side, dims);
+  const C m = b_mean + turn * (C(n_mid.y(), n_mid.z()) - a_mean);
+  return Vec3d(m.real() * e1 + m.imag() * e2 + n_mid.x() * x);
+}
+
+/// The sd (rad) of H's y about x placed by middle_centre_from_layout: the layout's radial
+/// spread of the middle MCP centre (root_centre_sd_mm's z) over its distance from the hand IMU.
+double layout_heading_sd_rad(const FunctionalParams& p) {
+  const HandDimensions dims{p.L, p.B};
+  const Vec3d n_mid = root_centre_mm(Finger::kMiddle, p.side, dims);
+  const double r = std::hypot(n_mid.y(), n_mid.z());
+  return r > 1.0 ? root_centre_sd_mm(Finger::kMiddle, dims).z() / r : 0.0;
+}
 }  // namespace
 
 HandModel assemble_model(const FunctionalParams& p) {
@@ -725,16 +776,19 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
   }
   // 3b. Root centres of root joints that did not move: the anthropometric MCP/CMC centre in H,
   // in the hand IMU's axes as far as they are known (x from the flat pose; y toward the middle
-  // MCP centre where that moved, else toward the mean of the moving ones, else any horizontal).
+  // MCP centre where that moved, else toward where the layout of the moving ones puts it, else
+  // any horizontal).
   {
     Vec3d y_known = Vec3d::Zero();
     const int mid = static_cast<int>(Finger::kMiddle);
     if (p.has_finger[mid] && !unexcited_root[mid]) {
       y_known = p.c_p[joint_index(Finger::kMiddle, 0)];
     } else {
-      for (Finger f : {Finger::kIndex, Finger::kRing, Finger::kLittle})
-        if (p.has_finger[static_cast<int>(f)] && !unexcited_root[static_cast<int>(f)])
-          y_known += p.c_p[joint_index(f, 0)];
+      std::array<bool, kNumFingers> moved{};
+      for (Finger f : kAllFingers)
+        moved[static_cast<int>(f)] =
+            p.has_finger[static_cast<int>(f)] && !unexcited_root[static_cast<int>(f)];
+      if (const auto m = middle_centre_from_layout(p, moved)) y_known = *m;
     }
     const Vec3d x_h = p.x[kHandSensor];
     const Vec3d y_h =
@@ -744,19 +798,13 @@ FunctionalParams initialise_functional(const std::vector<CalibRecording>& recs, 
       if (p.has_finger[static_cast<int>(f)] && unexcited_root[static_cast<int>(f)])
         p.c_p[joint_index(f, 0)] = R_imu_H * root_centre_mm(f, p.side, HandDimensions{p.L, p.B});
   }
-  // 4. Hand frame: y toward the middle MCP centre; without a middle finger, toward the mean of
-  // the other MCP centres (a weaker definition; the verdict says so).
+  // 4. Hand frame: y toward the middle MCP centre; without a middle finger, toward where the
+  // anthropometric layout of the other MCP centres puts it (an assumption, not a measurement:
+  // the verdict and the uncertainty say so).
   p.middle_defines_y = p.has_finger[static_cast<int>(Finger::kMiddle)];
   if (!p.middle_defines_y) {
-    Vec3d sum = Vec3d::Zero();
-    int n = 0;
-    for (Finger f : {Finger::kIndex, Finger::kRing, Finger::kLittle})
-      if (p.has_finger[static_cast<int>(f)]) {
-        sum += p.c_p[joint_index(f, 0)];
-        ++n;
-      }
-    if (n == 0 && p.has_finger[0]) sum = p.c_p[joint_index(Finger::kThumb, 0)], n = 1;
-    p.y_ref = n > 0 ? Vec3d(sum / n) : p.x[0].unitOrthogonal();
+    const auto m = middle_centre_from_layout(p, p.has_finger);
+    p.y_ref = m ? *m : Vec3d(p.x[kHandSensor].unitOrthogonal());
   }
   // 5. Signs. Flexion is positive (SPEC §2) and a flex phase flexes every joint: where the axes
   // come from the relative rate, the joint's largest excursion from the flat pose (strapdown)
@@ -914,6 +962,10 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     // measured from its residuals (robust, inflated for their correlation in time), so that the
     // weights against the priors and the covariance are honest.
     for (int pass = 0; pass < 2; ++pass) {
+      // Without a middle finger, the second pass places H's y from the first pass's centres
+      // (better than the initial ones the layout started from).
+      if (pass == 1 && !p.middle_defines_y)
+        if (const auto m = middle_centre_from_layout(p, p.has_finger)) p.y_ref = *m;
       for (int i = 0; i < kNumJoints; ++i)
         if (!js[i].relative.empty()) {
           set_flexion_angles(js[i].relative, p, i);
@@ -975,6 +1027,8 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
         }
       }
       if (pass == 1) {
+        if (!p.middle_defines_y)
+          if (const auto m = middle_centre_from_layout(p, p.has_finger)) p.y_ref = *m;
         summary_text = summary.BriefReport();
         const int nres = summary.num_residuals;
         residual_rms = nres > 0 ? std::sqrt(2.0 * summary.final_cost / nres) : 0.0;
@@ -1126,14 +1180,26 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
   int at = 0;
   // The data-noise sd of the triple that starts at a0 (verdicts).
   auto noise3 = [&](int a0) { return Vec3d(noise_sd.segment<3>(a0)); };
+  // Without a middle finger H's y about x is the layout's assumption (section 4 above): its
+  // spread joins the uncertainty, and the verdict cannot be "identified".
+  const double layout_sd_deg = layout_heading_sd_rad(p) * kDegPerRad;
+  const std::string no_middle =
+      "no middle finger: H's y placed by the anthropometric layout of the other MCP centres, "
+      "not measured: sd " +
+      fmt(layout_sd_deg) + " deg about H's x";
   if (have_cov) {
     const int a0 = at;
-    unc.hand_q_seg_imu_deg = triple(derived_sd, at);
-    rot_verdict("hand.q_seg_imu", noise3(a0),
-                p.middle_defines_y ? "hand frame poorly determined"
-                                   : "no middle finger: H's y from the other MCP centres");
+    Vec3d sd = triple(derived_sd, at);
+    if (!p.middle_defines_y) {
+      const Vec3d x = p.x[kHandSensor].normalized();
+      for (int c = 0; c < 3; ++c) sd[c] = std::hypot(sd[c], layout_sd_deg * x[c]);
+      verdict("hand.q_seg_imu", Verdict::kWeak, no_middle);
+    } else {
+      rot_verdict("hand.q_seg_imu", noise3(a0), "hand frame poorly determined");
+    }
+    unc.hand_q_seg_imu_deg = sd;
   } else if (!p.middle_defines_y) {
-    verdict("hand.q_seg_imu", Verdict::kWeak, "no middle finger: H's y from the other MCP centres");
+    verdict("hand.q_seg_imu", Verdict::kWeak, no_middle);
   }
   for (Finger f : kAllFingers) {
     const int fi = static_cast<int>(f);

@@ -370,6 +370,32 @@ TEST(Verdicts, ARecordingWithoutTheCalibrationMotionGivesThePriorsNotAFailure) {
   }
 }
 
+TEST(Verdicts, WithoutAMiddleFingerTheHandFrameIsTheLayoutsAndSaysSo) {
+  // H's y points at the middle MCP centre (SPEC §2). A glove without middle-finger sensors
+  // cannot measure it: the fit places it by the anthropometric layout of the other MCP centres,
+  // marks hand.q_seg_imu weak and carries the layout's spread in its sd. Before, y pointed at
+  // the mean of the other centres, 19° off on this subject, with "identified, sd 0.27 deg".
+  sim::SimOptions so;
+  so.protocol = "calibration";
+  so.seed = 2;
+  so.fingers = 0b11011;  // thumb, index, ring, little
+  const sim::SimRecording r = sim::simulate(so);
+  const HandModel m = fit({make_recording(r.meta, r.samples, "no_middle")}, FitOptions{});
+  ASSERT_FALSE(m.has_finger(Finger::kMiddle));
+  const ParameterVerdict* v = find_verdict(m, "hand.q_seg_imu");
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->verdict, Verdict::kWeak) << v->reason;
+  EXPECT_NE(v->reason.find("no middle finger"), std::string::npos) << v->reason;
+  ASSERT_TRUE(m.uncertainty && m.uncertainty->hand_q_seg_imu_deg);
+  const Vec3d sd = *m.uncertainty->hand_q_seg_imu_deg;
+  // The error in the IMU's axes (as eval's calibration quality takes it) within 3 sd per axis.
+  const Vec3d e =
+      quat_log(Quatd(m.hand_q_seg_imu.conjugate() * r.truth.hand_q_seg_imu)) * kDegPerRad;
+  for (int c = 0; c < 3; ++c) EXPECT_LT(std::abs(e[c]), 3.0 * sd[c]) << c << ": " << e.transpose();
+  EXPECT_LT(e.norm(), 8.0) << e.transpose();
+  EXPECT_GT(sd.norm(), 3.0) << sd.transpose();
+}
+
 TEST(Verdicts, NoAbductionMeansTheAbductionAxisIsNotExcited) {
   SyntheticOptions o;
   o.fingers = 0b00110;
