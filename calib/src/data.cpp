@@ -107,6 +107,62 @@ double median_step(const std::vector<double>& t) {
 /// set; rec.sensors, phases and gyr_bias_rad_s empty).
 void build_grid(CalibRecording& rec, const DataOptions& options);
 
+double median_norm(const RawChannel& ch) {
+  std::vector<double> n;
+  n.reserve(ch.v.size());
+  for (const Vec3d& v : ch.v) n.push_back(v.norm());
+  if (n.empty()) return 0.0;
+  std::nth_element(n.begin(), n.begin() + n.size() / 2, n.end());
+  return n[n.size() / 2];
+}
+
+/// A stretch of a channel whose three axes hold one value (samples [begin, end)) while the
+/// chip's accelerometer contradicts it.
+struct HeldRun {
+  std::size_t begin = 0, end = 0;
+  double disagreement_rad = 0.0;  ///< largest angle between the accelerometer and the prediction
+};
+
+/// The held stretches of `ch` of at least `min_s` during which the accelerometer's direction
+/// departs from what the stretch predicts by more than `max_rad`: for a gyroscope, the
+/// direction at the stretch's first usable reading turned by the held rate (a(t) = R(t)ᵀ a(t0),
+/// R = exp(ω (t − t0))); for a magnetometer (`rate` false), that direction unchanged (a chip
+/// whose field holds still does not turn). Accelerometer readings count near g only (5-15
+/// m/s²: the chip at rest or moving slowly). Returns the worst such stretch, if any.
+std::optional<HeldRun> contradicted_run(const RawChannel& ch, const RawChannel& acc, bool rate,
+                                        double min_s, double max_rad) {
+  std::optional<HeldRun> worst;
+  for (std::size_t i = 0; i < ch.v.size();) {
+    std::size_t j = i + 1;
+    while (j < ch.v.size() && ch.v[j] == ch.v[i]) ++j;
+    const double t0 = ch.t_s[i], t1 = ch.t_s[j - 1];
+    if (t1 - t0 >= min_s) {
+      const Vec3d w = rate ? ch.v[i] : Vec3d::Zero();
+      std::optional<Vec3d> a0;
+      double ta0 = 0.0, dis = 0.0;
+      for (auto k = static_cast<std::size_t>(std::lower_bound(acc.t_s.begin(), acc.t_s.end(), t0) -
+                                             acc.t_s.begin());
+           k < acc.v.size() && acc.t_s[k] <= t1; ++k) {
+        const double n = acc.v[k].norm();
+        if (n < 5.0 || n > 15.0) continue;
+        if (!a0) {
+          a0 = acc.v[k] / n;
+          ta0 = acc.t_s[k];
+          continue;
+        }
+        const Vec3d turn = w * (acc.t_s[k] - ta0);
+        const Mat3d R = turn.norm() > 0.0 ? Mat3d(Eigen::AngleAxisd(turn.norm(), turn.normalized()))
+                                          : Mat3d::Identity();
+        const Vec3d pred = R.transpose() * *a0;
+        dis = std::max(dis, std::acos(std::clamp(pred.dot(acc.v[k] / n), -1.0, 1.0)));
+      }
+      if (dis > max_rad && (!worst || dis > worst->disagreement_rad)) worst = HeldRun{i, j, dis};
+    }
+    i = j;
+  }
+  return worst;
+}
+
 /// The scale/misalignment matrices of two chip calibrations are the same, sensor by sensor (the
 /// biases and noise figures a calibration may carry do not touch the samples).
 bool same_chip_matrices(const std::map<SensorId, ImuIntrinsics>& a,
@@ -125,6 +181,57 @@ bool same_chip_matrices(const std::map<SensorId, ImuIntrinsics>& a,
       return false;
   }
   return true;
+}
+
+/// Sensors that cannot be live (docs/calibration.md, "Faulty sensors"): a gyroscope whose three
+/// axes hold one value for at least kHeldS while the chip's own accelerometer shows it turning
+/// otherwise, by more than kTurnRad (contradicted_run); a magnetometer that holds one value while
+/// the chip turns so; an accelerometer whose median reading is below kDeadAccM_s2 (no gravity:
+/// the chip is off or disconnected). A chip at rest, or one turning at a constant rate, agrees
+/// with its held readings (a noise-free simulation holds them) and flags nothing; a chip frozen
+/// whole is not told from one at rest (its segment then shows no motion, and the verdicts say
+/// "not excited"). A faulty gyroscope or accelerometer leaves the sensor out of the recording,
+/// with a warning that names it (its finger is then one IMU short and not fitted); a stuck
+/// magnetometer loses only the magnetometer. The hand IMU is needed by every finger: a faulty one
+/// is an input error.
+void drop_faulty_sensors(CalibRecording& rec) {
+  constexpr double kHeldS = 1.0, kDeadAccM_s2 = 2.0, kTurnRad = 30.0 * kRadPerDeg;
+  constexpr std::size_t kMinSamples = 100;
+  auto describe = [](const char* what, const RawChannel& ch, const HeldRun& run) {
+    std::ostringstream os;
+    const Vec3d& v = ch.v[run.begin];
+    os << what << " holds one value [" << v.x() << ", " << v.y() << ", " << v.z() << "] for "
+       << std::lround(10 * (ch.t_s[run.end - 1] - ch.t_s[run.begin])) / 10.0 << " s from "
+       << std::lround(10 * ch.t_s[run.begin]) / 10.0
+       << " s into the recording while its accelerometer shows the chip turning otherwise (by "
+       << std::lround(run.disagreement_rad * kDegPerRad) << " deg)";
+    return os.str();
+  };
+  for (SensorId s = 0; s < kNumSensors; ++s) {
+    RawSensor& r = rec.raw[s];
+    std::string fault;
+    if (const auto run = contradicted_run(r.gyr, r.acc, true, kHeldS, kTurnRad)) {
+      fault = describe("gyroscope", r.gyr, *run);
+    } else if (r.acc.v.size() >= kMinSamples && median_norm(r.acc) < kDeadAccM_s2) {
+      std::ostringstream os;
+      os << "accelerometer reads no gravity (median |a| " << median_norm(r.acc) << " m/s2)";
+      fault = os.str();
+    }
+    if (!fault.empty()) {
+      const std::string what =
+          "sensor '" + sensor_name(s) + "': " + fault + " (a stuck, dead or disconnected chip)";
+      if (s == kHandSensor)
+        io::throw_input_error(rec.name, 0,
+                              what + ": expected a live hand IMU, which every finger needs");
+      io::warn(rec.name + ": " + what + ": left out of the fit");
+      r = RawSensor{};
+    } else if (const auto mrun = contradicted_run(r.mag, r.acc, false, kHeldS, kTurnRad)) {
+      io::warn(rec.name + ": sensor '" + sensor_name(s) +
+               "': " + describe("magnetometer", r.mag, *mrun) +
+               " (a stuck chip): its magnetometer is left out of the fit");
+      r.mag = RawChannel{};
+    }
+  }
 }
 
 }  // namespace
@@ -261,6 +368,7 @@ CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<I
       r.mag.v.push_back(smp.mag_ut);
     }
   }
+  drop_faulty_sensors(rec);
   build_grid(rec, options);
   return rec;
 }

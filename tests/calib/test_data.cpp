@@ -1,13 +1,18 @@
 // Rest detection and the recordings without labelled phases (calib/data.h, steps.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "handkin/calib/calibration.h"
 #include "handkin/calib/data.h"
 #include "handkin/calib/steps.h"
+#include "handkin/io/errors.h"
 #include "handkin/model/names.h"
 #include "handkin/model/rotation.h"
 #include "handkin/sim/simulator.h"
@@ -55,6 +60,7 @@ std::vector<ImuSample> hand_and_fingers(double motion_s, double hand_rad_s, int 
   std::vector<SensorId> ids{kHandSensor};
   for (Finger f : {Finger::kIndex, Finger::kMiddle, Finger::kRing, Finger::kLittle})
     ids.push_back(sensor_id(f, 2));
+  std::vector<double> angle(ids.size(), 0.0);  // each IMU's turn about z: gravity turns with it
   for (int i = 0; i < n; ++i) {
     const double t = (i - n_rest) * dt;
     for (std::size_t j = 0; j < ids.size(); ++j) {
@@ -62,12 +68,13 @@ std::vector<ImuSample> hand_and_fingers(double motion_s, double hand_rad_s, int 
       m.t_ns = static_cast<std::int64_t>(i) * 10'000'000;
       m.sensor = ids[j];
       m.has_gyr = m.has_acc = true;
-      m.acc_m_s2 = Vec3d(9.81, 0.0, 0.0);
+      m.acc_m_s2 = Vec3d(9.81 * std::cos(angle[j]), -9.81 * std::sin(angle[j]), 0.0);
       if (i >= n_rest) {
         const bool flexing = j > 0 && static_cast<int>(j) <= n_flexing;
         const double extra = flexing ? 3.0 * std::abs(std::sin(kPi * t)) : 0.0;
         m.gyr_rad_s = Vec3d(0.0, 0.0, hand_rad_s + extra);
       }
+      angle[j] += m.gyr_rad_s.z() * dt;
       out.push_back(m);
     }
   }
@@ -232,6 +239,97 @@ TEST(RestDetection, ALaterRestInTheFlatPoseIsAFlatPoseAgain) {
   DataOptions first_only;
   first_only.flat_match_deg = 0.0;
   EXPECT_EQ(make_recording(meta, samples(true), "back", first_only).spans("flat").size(), 1u);
+}
+
+std::vector<std::string>* g_warnings = nullptr;
+void collect_warning(const std::string& m) { g_warnings->push_back(m); }
+
+/// make_recording of the samples, with the warnings it gave.
+CalibRecording recording_warning(const sim::SimRecording& r, const std::vector<ImuSample>& samples,
+                                 std::vector<std::string>* warnings) {
+  g_warnings = warnings;
+  io::set_warning_sink(&collect_warning);
+  CalibRecording rec;
+  try {
+    rec = make_recording(r.meta, samples, "faulty");
+  } catch (...) {
+    io::set_warning_sink(nullptr);
+    throw;
+  }
+  io::set_warning_sink(nullptr);
+  return rec;
+}
+
+TEST(FaultySensors, AStuckGyroscopeOrADeadAccelerometerIsLeftOutAndNamed) {
+  // A calibration of the index and middle fingers. The index medial gyroscope freezes at 20 s
+  // (an I2C read that keeps returning the last value), the middle distal accelerometer reads
+  // zeros (a broken wire), the index distal magnetometer freezes. Before, the fit used them: a
+  // confidently wrong axis, and "no flat phase" for the dead accelerometer.
+  sim::SimOptions so;
+  so.seed = 3;
+  so.fingers = 0b00110;
+  const sim::SimRecording r = sim::simulate(so);
+  const SensorId gyr_id = sensor_id(Finger::kIndex, 1), acc_id = sensor_id(Finger::kMiddle, 2),
+                 mag_id = sensor_id(Finger::kIndex, 2);
+  std::vector<ImuSample> samples = r.samples;
+  std::optional<Vec3d> frozen, frozen_mag;
+  for (ImuSample& s : samples) {
+    const bool late = s.t_ns - r.samples.front().t_ns >= 20'000'000'000;
+    if (s.sensor == gyr_id && s.has_gyr && late) {
+      if (!frozen) frozen = s.gyr_rad_s;
+      s.gyr_rad_s = *frozen;
+    }
+    if (s.sensor == acc_id && s.has_acc) s.acc_m_s2.setZero();
+    if (s.sensor == mag_id && s.has_mag && late) {
+      if (!frozen_mag) frozen_mag = s.mag_ut;
+      s.mag_ut = *frozen_mag;
+    }
+  }
+  std::vector<std::string> warnings;
+  const CalibRecording rec = recording_warning(r, samples, &warnings);
+  for (const std::string& w : warnings) std::printf("%s\n", w.c_str());
+  ASSERT_EQ(warnings.size(), 3u);
+  auto warned = [&](const std::string& a, const std::string& b) {
+    return std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) {
+      return w.find(a) != std::string::npos && w.find(b) != std::string::npos;
+    });
+  };
+  EXPECT_TRUE(warned("'index_medial': gyroscope holds one value", "from 20 s")) << warnings[0];
+  EXPECT_TRUE(warned("'middle_distal': accelerometer reads no gravity", "left out of the fit"));
+  EXPECT_TRUE(warned("'index_distal': magnetometer holds one value", "magnetometer is left out"));
+  EXPECT_FALSE(rec.has_sensor(gyr_id));
+  EXPECT_FALSE(rec.has_sensor(acc_id));
+  EXPECT_TRUE(rec.has_sensor(mag_id));
+  EXPECT_TRUE(rec.sensors[mag_id].mag_ut.empty());
+  for (SensorId s : {kHandSensor, sensor_id(Finger::kIndex, 0), sensor_id(Finger::kMiddle, 1)})
+    EXPECT_TRUE(rec.has_sensor(s)) << sensor_name(s);
+  // The same recording untouched: no warning.
+  warnings.clear();
+  recording_warning(r, r.samples, &warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  // A stuck hand gyroscope: no finger can be fitted, an input error.
+  std::vector<ImuSample> hand_stuck = r.samples;
+  for (ImuSample& s : hand_stuck)
+    if (s.sensor == kHandSensor && s.has_gyr) s.gyr_rad_s.setZero();
+  warnings.clear();
+  EXPECT_THROW(recording_warning(r, hand_stuck, &warnings), io::InputError);
+}
+
+TEST(FaultySensors, NoiseFreeSensorsAtRestOrTurningSteadilyAreNotFaulty) {
+  // Ideal sensors hold their readings wherever the chip rests (the hand in `flexion`, the
+  // fingers that do not flex) and the synthetic recordings turn at constant rates: the
+  // accelerometer agrees with the held gyroscope, so nothing is flagged.
+  for (const char* protocol : {"flexion", "calibration", "static"}) {
+    sim::SimOptions so;
+    so.protocol = protocol;
+    so.sensor_errors = false;
+    so.duration_s = 20.0;
+    const sim::SimRecording r = sim::simulate(so);
+    std::vector<std::string> warnings;
+    const CalibRecording rec = recording_warning(r, r.samples, &warnings);
+    EXPECT_TRUE(warnings.empty()) << protocol << ": " << warnings.front();
+    for (SensorId s = 0; s < kNumSensors; ++s) EXPECT_TRUE(rec.has_sensor(s)) << protocol;
+  }
 }
 
 TEST(FlexDetection, TheFingersFlexingTogetherIsAFlexPhase) {
