@@ -136,6 +136,9 @@ const FingerFilter* HandEstimator::finger_filter(Finger f) const {
 void HandEstimator::push(const ImuSample& s) {
   if (s.sensor < 0 || s.sensor >= kNumSensors)
     throw std::invalid_argument("sensor id " + std::to_string(s.sensor) + " out of range");
+  if (s.t_ns > kMaxAbsTimestampNs || s.t_ns < -kMaxAbsTimestampNs)
+    throw std::invalid_argument("timestamp " + std::to_string(s.t_ns) +
+                                " ns beyond +-2^62 ns (time differences would overflow)");
   if (s_.have_time && s.t_ns < s_.t_last_ns) {
     throw std::invalid_argument("time went backwards: " + std::to_string(s.t_ns) + " ns after " +
                                 std::to_string(s_.t_last_ns) + " ns");
@@ -151,6 +154,8 @@ void HandEstimator::push(const ImuSample& s) {
     }
     return;
   }
+  const bool stuck = stuck_gyroscope_(s);
+  if (stuck && !s.has_acc && !s.has_mag) return;
   ImuSample& p = s_.pending[s.sensor];
   if (!s_.pending_has[s.sensor]) {
     p = ImuSample{};
@@ -158,7 +163,66 @@ void HandEstimator::push(const ImuSample& s) {
     p.sensor = s.sensor;
     s_.pending_has[s.sensor] = true;
   }
-  merge_sample(p, s);
+  if (stuck) {
+    ImuSample without_gyr = s;
+    without_gyr.has_gyr = false;
+    merge_sample(p, without_gyr);
+  } else {
+    merge_sample(p, s);
+  }
+}
+
+bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
+  // docs/estimator.md "Faults": a gyroscope whose three axes hold one value for at least
+  // kHeldNs while the chip's accelerometer shows it turning otherwise (the direction of the
+  // stretch's first reading near g, turned by the held rate, more than kTurnRad from a later
+  // one). A chip at rest or turning steadily agrees with its held reading (noise-free
+  // simulations hold readings) and is never flagged; a live chip's noise changes its reading at
+  // every sample, so the bookkeeping is a comparison per sample.
+  constexpr std::int64_t kHeldNs = 250'000'000;
+  constexpr double kTurnRad = 30.0 * kRadPerDeg;
+  HandEstimatorState::HeldGyro& h = s_.held[s.sensor];
+  if (s.has_gyr && !(h.active && s.gyr_rad_s == h.value)) {
+    if (h.stuck)
+      fault_warn_("sensor " + sensor_name(s.sensor) + " gyroscope reads again at " +
+                  std::to_string(s.t_ns) + " ns: used again");
+    h = HandEstimatorState::HeldGyro{};
+    h.active = true;
+    h.value = s.gyr_rad_s;
+    h.t_start_ns = s.t_ns;
+  }
+  if (s.has_acc && h.active && !h.stuck) {
+    const double n = s.acc_m_s2.norm();
+    if (n > 5.0 && n < 15.0) {
+      const Vec3d a = s.acc_m_s2 / n;
+      if (!h.have_a0) {
+        h.have_a0 = true;
+        h.a0 = a;
+        h.t_a0_ns = s.t_ns;
+      } else if (s.t_ns - h.t_start_ns >= kHeldNs) {
+        const Vec3d turn = h.value * (1e-9 * static_cast<double>(s.t_ns - h.t_a0_ns));
+        const double angle = turn.norm();
+        const Vec3d pred =
+            angle > 0.0
+                ? Vec3d(Eigen::AngleAxisd(angle, turn / angle).toRotationMatrix().transpose() *
+                        h.a0)
+                : h.a0;
+        const double off = std::acos(std::clamp(pred.dot(a), -1.0, 1.0));
+        if (off > kTurnRad) {
+          h.stuck = true;
+          fault_warn_(
+              "sensor " + sensor_name(s.sensor) + " gyroscope has held [" +
+              std::to_string(h.value.x()) + ", " + std::to_string(h.value.y()) + ", " +
+              std::to_string(h.value.z()) + "] rad/s since " + std::to_string(h.t_start_ns) +
+              " ns while its accelerometer shows the chip "
+              "turning otherwise (by " +
+              std::to_string(std::lround(off * kDegPerRad)) + " deg at " + std::to_string(s.t_ns) +
+              " ns): a stuck chip; its gyroscope counts as silent until it reads again");
+        }
+      }
+    }
+  }
+  return h.stuck && s.has_gyr;
 }
 
 void HandEstimator::finish() {

@@ -189,6 +189,11 @@ bool ImuCsvReader::Impl::next(ImuSample& s) {
   const std::string_view tcell = cells[col[0]];
   std::int64_t t;
   if (!detail::parse_int64(tcell, t)) bad_cell(0, tcell, "an integer number of nanoseconds");
+  if (t > kMaxAbsTimestampNs || t < -kMaxAbsTimestampNs)
+    bad_cell(0, tcell,
+             "a time within +-" + std::to_string(kMaxAbsTimestampNs) +
+                 " ns (146 years either side of the clock's zero, so that time differences fit "
+                 "in int64)");
   const std::string_view scell = detail::trim(cells[col[1]]);
   const std::optional<SensorId> sensor = parse_sensor_name(scell);
   if (!sensor) bad_cell(1, scell, "a sensor name (" + sensor_list() + ")");

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -208,6 +209,45 @@ void expect_everything_recovers(const sim::SimRecording& rec, const Result& r, d
               hand_late, hand_clean);
   EXPECT_EQ(hand_invalid, 0);
   EXPECT_LT(hand_late, hand_clean + 5.0);
+}
+
+TEST(Faults, AStuckGyroscopeIsNamedAndCountsAsSilentUntilItReadsAgain) {
+  // The index medial gyroscope holds its reading from 12 s to 15 s (a chip whose register stops
+  // updating) while the finger moves: flagged within about a second, the finger restarts and is
+  // invalid instead of integrating a frozen rate, then recovers once the reading changes.
+  const auto& rec = free_rec();
+  const Result& clean = free_clean();
+  const SensorId id = sensor_id(Finger::kIndex, 1);
+  std::vector<ImuSample> samples = rec.samples;
+  std::optional<Vec3d> frozen;
+  for (ImuSample& s : samples) {
+    const double t = t_s(rec, s.t_ns);
+    if (s.sensor != id || !s.has_gyr || t < kSilentFrom || t >= kSilentTo) continue;
+    if (!frozen) frozen = s.gyr_rad_s;
+    s.gyr_rad_s = *frozen;
+  }
+  const Result r = run(rec, samples);
+  for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+  EXPECT_TRUE(r.covariances_ok);
+  ASSERT_EQ(r.rows.size(), clean.rows.size());
+  EXPECT_EQ(count_with(r.warnings, "sensor index_medial gyroscope has held"), 1)
+      << ::testing::PrintToString(r.warnings);
+  EXPECT_EQ(count_with(r.warnings, "sensor index_medial gyroscope reads again"), 1);
+  // Flagged within 1 s of freezing (0.45 s here; undetected, the finger diverged: 92 deg joint
+  // RMS from 2 s after it read again); invalid until it reads again, then valid at once.
+  const Err stuck = finger_error(rec, r, Finger::kIndex, kSilentFrom + 1.0, kSilentTo);
+  print_error("index, stuck", stuck);
+  print_error("index, no fault, from 2 s after",
+              finger_error(rec, clean, Finger::kIndex, kSilentTo + 2.0, 30.0));
+
+  EXPECT_EQ(stuck.rows, 0);
+  EXPECT_GT(stuck.invalid, 0);
+  expect_everything_recovers(rec, r, kSilentTo);
+  // The other fingers: as without the fault.
+  for (Finger f : {Finger::kThumb, Finger::kMiddle, Finger::kRing, Finger::kLittle})
+    EXPECT_EQ(finger_error(rec, r, f, 0.0, 30.0).tip_rms_mm,
+              finger_error(rec, clean, f, 0.0, 30.0).tip_rms_mm)
+        << finger_name(f);
 }
 
 TEST(Faults, FingertipSensorSilentMidRunRecoversWithinTwoSeconds) {

@@ -107,6 +107,12 @@ TEST(ImuCsvErrors, BadTimestamp) {
                         "number of nanoseconds"));
   EXPECT_THAT(error_of(kHeader + ",hand,0,0,0,,,,,,\n"),
               HasSubstr("column timestamp_ns: found '', expected an integer"));
+  // INT64_MIN then a usual time: their difference overflowed int64 (an all-invalid run).
+  EXPECT_THAT(error_of(kHeader + "-9223372036854775808,hand,0,0,0,,,,,,\n"),
+              HasSubstr("run1/imu.csv:2: column timestamp_ns: found '-9223372036854775808', "
+                        "expected a time within +-4611686018427387904 ns"));
+  EXPECT_THAT(error_of(kHeader + "4611686018427387905,hand,0,0,0,,,,,,\n"),
+              HasSubstr("found '4611686018427387905', expected a time within"));
 }
 
 TEST(ImuCsvErrors, PartiallyFilledChannel) {

@@ -31,6 +31,9 @@
 // every filter restarts after it, so no step is ever integrated over more than the timeout (the
 // filters' own max_dt_s bounds the rest). Each silence, return and gap is named in one
 // io::warn message. The bookkeeping costs a few comparisons per instant.
+// A stuck gyroscope (its three axes holding one value for 1 s while the chip's accelerometer
+// shows it turning otherwise, by more than 30°) is named in a warning and its samples are dropped
+// until its reading changes: to the filters it is a silent sensor.
 //
 // Outputs (SPEC §2, §5): q_H_segment per segment, joint angles (R_neutral^T R_parent_child as
 // Z-X-Y Cardan angles, degrees), fingertips by forward kinematics (model/kinematics.h, mm in H),
@@ -133,6 +136,18 @@ struct HandEstimatorState {
   std::int64_t finger_restarts = 0;  ///< filters restarted after a silence or gap (totals)
   std::int64_t hand_restarts = 0;
   std::int64_t gaps = 0;  ///< gaps in the timestamps of all sensors longer than the timeout
+  /// Per sensor: the gyroscope's reading held since t_start_ns (stuck-chip detection, see
+  /// HandEstimator::push).
+  struct HeldGyro {
+    bool active = false;  ///< a gyroscope reading has been seen
+    Vec3d value = Vec3d::Zero();
+    std::int64_t t_start_ns = 0;
+    bool have_a0 = false;  ///< an accelerometer reading near g since t_start_ns
+    Vec3d a0 = Vec3d::Zero();
+    std::int64_t t_a0_ns = 0;
+    bool stuck = false;  ///< flagged: its gyroscope samples are dropped until the value changes
+  };
+  std::array<HeldGyro, kNumSensors> held{};
 };
 
 class HandEstimator {
@@ -175,6 +190,9 @@ class HandEstimator {
   /// filters whose sensors were silent longer than the timeout.
   void check_silence_(std::int64_t t);
   void fault_warn_(const std::string& message);
+  /// Stuck-gyroscope bookkeeping of a pushed sample; true when its gyroscope reading is to be
+  /// dropped (the chip is flagged stuck).
+  bool stuck_gyroscope_(const ImuSample& s);
   void restart_finger_(int f);
   void restart_hand_();
   /// After the filters stepped: a restarted filter that has re-initialised gets its carry.

@@ -8,6 +8,10 @@
 
 namespace handkin {
 
+/// Timestamps are within ±2^62 ns (±146 years of the clock's zero), so that the difference of
+/// any two fits in int64 (imu.csv rows beyond it are an input error).
+constexpr std::int64_t kMaxAbsTimestampNs = std::int64_t{1} << 62;
+
 struct ImuSample {
   std::int64_t t_ns = 0;  ///< shared clock, nanoseconds
   SensorId sensor = kHandSensor;
