@@ -470,6 +470,23 @@ void build_grid(CalibRecording& rec, const DataOptions& options) {
       if (sp.end > sp.begin) rec.phases.push_back(sp);
     }
     for (const PhaseSpan& r : rests) rec.phases.push_back(r);
+    // Labelled phases that are all `flat` (or `rest`) say where the hand lay still, not where it
+    // moved: the time between them and the detected rests is the motion, as in an unlabelled
+    // recording (before, such a recording gave the fit no motion at all).
+    const bool any_motion =
+        std::any_of(rec.phases.begin(), rec.phases.end(),
+                    [](const PhaseSpan& p) { return p.label != "flat" && p.label != "rest"; });
+    if (!any_motion) {
+      std::vector<PhaseSpan> still = rec.phases;
+      std::sort(still.begin(), still.end(),
+                [](const PhaseSpan& a, const PhaseSpan& b) { return a.begin < b.begin; });
+      std::size_t last = 0;
+      for (const PhaseSpan& p : still) {
+        if (p.begin > last) rec.phases.push_back({"motion", last, p.begin});
+        last = std::max(last, p.end);
+      }
+      if (last < rec.size) rec.phases.push_back({"motion", last, rec.size});
+    }
   } else {
     // Every present accelerometer's mean direction over a rest.
     auto directions = [&](const PhaseSpan& r) {

@@ -400,6 +400,29 @@ TEST(Unlabelled, CalibrationWithoutPhasesKeepsEveryFrameTheRightWayUp) {
           << finger_name(f) << " segment " << k;
 }
 
+TEST(Unlabelled, PhasesLabelledOnlyFlatLeaveTheRestToTheMotion) {
+  // recording.yaml labels the flat poses only: the time between them and the rests is the
+  // motion, as without labels. Before, the fit took no motion from it (72 parameters "not
+  // excited", q_seg_imu 87 deg median off on seed 1); now it fits as the labelled recording
+  // does (1.18 against 1.26 deg median; docs/calibration.md, "Recordings without phases").
+  const testing::SimulatedCalibration c =
+      testing::simulated_calibration(1, [](const io::Phase& p) { return p.label != "flat"; });
+  ASSERT_FALSE(c.unlabelled.spans("flat").empty());
+  ASSERT_FALSE(c.unlabelled.spans("motion").empty());
+  FitOptions fo;
+  fo.uncertainty = false;
+  const HandModel fit = calib::fit(std::vector<CalibRecording>{c.unlabelled}, fo);
+  std::vector<double> err;
+  for (Finger f : kAllFingers)
+    for (int k = 0; k < kSegmentsPerFinger; ++k)
+      err.push_back(fit.finger(f).segments[k].q_seg_imu.angularDistance(
+                        c.sim.truth.finger(f).segments[k].q_seg_imu) *
+                    kDegPerRad);
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 2.5);
+  EXPECT_LT(err.back(), 8.0);
+}
+
 TEST(Unlabelled, MotionGivesRelativeSamplesOnlyWhereNoRecordingIsLabelled) {
   // The fallback where no flex phase is labelled or detected (collect_joint_samples alone, before
   // fit() labels the detected one).
