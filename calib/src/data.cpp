@@ -116,6 +116,59 @@ double median_norm(const RawChannel& ch) {
   return n[n.size() / 2];
 }
 
+/// The time both of a sensor's gyroscope and accelerometer cover, [begin, end] s (empty when a
+/// channel has fewer than two samples).
+std::optional<std::pair<double, double>> sensor_span(const RawSensor& r) {
+  if (r.gyr.t_s.size() < 2 || r.acc.t_s.size() < 2) return std::nullopt;
+  return std::make_pair(std::max(r.gyr.t_s.front(), r.acc.t_s.front()),
+                        std::min(r.gyr.t_s.back(), r.acc.t_s.back()));
+}
+
+std::string seconds(double t) {
+  std::ostringstream os;
+  os << std::lround(10 * t) / 10.0;
+  return os.str();
+}
+
+/// The grid spans the time every sensor covers (build_grid). A finger sensor that covers less
+/// than half of the hand IMU's time (it stopped early, or started late) is left out, with a
+/// warning, so that the others keep their data; one that covers more but not all of it shortens
+/// the grid, and a warning says which sensor and how much of the recording goes unused.
+void drop_or_warn_short_sensors(CalibRecording& rec) {
+  const auto hand = sensor_span(rec.raw[kHandSensor]);
+  if (!hand || hand->second - hand->first <= 0.0) return;  // build_grid says what is wrong
+  const double hand_s = hand->second - hand->first;
+  double begin = hand->first, end = hand->second;
+  std::string limits;
+  for (SensorId s = 1; s < kNumSensors; ++s) {
+    RawSensor& r = rec.raw[s];
+    const auto span = sensor_span(r);
+    if (!span) continue;  // absent, or build_grid says what is missing
+    const double covered =
+        std::min(span->second, hand->second) - std::max(span->first, hand->first);
+    if (covered < 0.5 * hand_s) {
+      io::warn(rec.name + ": sensor '" + sensor_name(s) + "' has data only from " +
+               seconds(span->first) + " s to " + seconds(span->second) + " s of the hand IMU's " +
+               seconds(hand->first) + "-" + seconds(hand->second) +
+               " s: left out of the fit, so that the other sensors keep their whole recording");
+      r = RawSensor{};
+      continue;
+    }
+    if (span->first > begin + 1e-9 || span->second < end - 1e-9) {
+      begin = std::max(begin, span->first);
+      end = std::min(end, span->second);
+      limits += (limits.empty() ? "" : ", ") + sensor_name(s) + " (" + seconds(span->first) + "-" +
+                seconds(span->second) + " s)";
+    }
+  }
+  const double unused = hand_s - (end - begin);
+  if (unused > 1.0)
+    io::warn(rec.name + ": the fit uses " + seconds(begin) + "-" + seconds(end) +
+             " s, where every sensor has data; " + seconds(unused) + " s of the hand IMU's " +
+             seconds(hand->first) + "-" + seconds(hand->second) + " s go unused, limited by " +
+             limits);
+}
+
 /// A stretch of a channel whose three axes hold one value (samples [begin, end)) while the
 /// chip's accelerometer contradicts it.
 struct HeldRun {
@@ -369,6 +422,7 @@ CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<I
     }
   }
   drop_faulty_sensors(rec);
+  drop_or_warn_short_sensors(rec);
   build_grid(rec, options);
   return rec;
 }

@@ -315,6 +315,35 @@ TEST(FaultySensors, AStuckGyroscopeOrADeadAccelerometerIsLeftOutAndNamed) {
   EXPECT_THROW(recording_warning(r, hand_stuck, &warnings), io::InputError);
 }
 
+TEST(FaultySensors, ASensorThatStopsEarlyIsNamedAndDoesNotCutTheOthersShort) {
+  // The grid spans the time every sensor covers. The index distal sensor stops at 20 s of 51 s:
+  // left out, so the others keep their whole recording (before, every sensor was cut to 20 s
+  // without a word). The middle distal sensor stops at 45 s: the grid ends there, and a warning
+  // says so.
+  sim::SimOptions so;
+  so.seed = 3;
+  so.fingers = 0b00110;
+  const sim::SimRecording r = sim::simulate(so);
+  const std::int64_t t0 = r.samples.front().t_ns;
+  const SensorId early = sensor_id(Finger::kIndex, 2), late = sensor_id(Finger::kMiddle, 2);
+  std::vector<ImuSample> samples;
+  for (const ImuSample& s : r.samples) {
+    const double t = 1e-9 * static_cast<double>(s.t_ns - t0);
+    if ((s.sensor == early && t >= 20.0) || (s.sensor == late && t >= 45.0)) continue;
+    samples.push_back(s);
+  }
+  std::vector<std::string> warnings;
+  const CalibRecording rec = recording_warning(r, samples, &warnings);
+  for (const std::string& w : warnings) std::printf("%s\n", w.c_str());
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_NE(warnings[0].find("sensor 'index_distal' has data only from 0 s to 20 s"),
+            std::string::npos);
+  EXPECT_NE(warnings[1].find("limited by middle_distal (0-45 s)"), std::string::npos);
+  EXPECT_FALSE(rec.has_sensor(early));
+  EXPECT_TRUE(rec.has_sensor(late));
+  EXPECT_NEAR(static_cast<double>(rec.size) * rec.dt_s, 45.0, 0.1);
+}
+
 TEST(FaultySensors, NoiseFreeSensorsAtRestOrTurningSteadilyAreNotFaulty) {
   // Ideal sensors hold their readings wherever the chip rests (the hand in `flexion`, the
   // fingers that do not flex) and the synthetic recordings turn at constant rates: the
