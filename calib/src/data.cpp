@@ -130,6 +130,41 @@ std::string seconds(double t) {
   return os.str();
 }
 
+/// Gaps in the samples: the grid interpolates across them, so a gap in a calibration recording
+/// fabricates motion. The largest gap of any sensor's gyroscope or accelerometer over kMaxGapS is
+/// an input error (the recording is two recordings; and a gap of days would have the grid fill
+/// the memory); one over kWarnGapS is named in a warning.
+void check_gaps(const CalibRecording& rec) {
+  constexpr double kWarnGapS = 0.5, kMaxGapS = 60.0;
+  double worst = 0.0, at = 0.0;
+  SensorId who = kHandSensor;
+  int with_gaps = 0;
+  for (SensorId s = 0; s < kNumSensors; ++s) {
+    bool gapped = false;
+    for (const RawChannel* ch : {&rec.raw[s].gyr, &rec.raw[s].acc})
+      for (std::size_t i = 1; i < ch->t_s.size(); ++i) {
+        const double g = ch->t_s[i] - ch->t_s[i - 1];
+        if (g > kWarnGapS) gapped = true;
+        if (g > worst) worst = g, at = ch->t_s[i - 1], who = s;
+      }
+    with_gaps += gapped ? 1 : 0;
+  }
+  if (worst <= kWarnGapS) return;
+  const std::string what = "a gap of " + seconds(worst) + " s in the samples of sensor '" +
+                           sensor_name(who) + "' after " + seconds(at) + " s into the recording (" +
+                           std::to_string(with_gaps) + " sensor(s) with gaps over " +
+                           seconds(kWarnGapS) + " s)";
+  if (worst > kMaxGapS)
+    io::throw_input_error(rec.name, 0,
+                          what +
+                              ": expected one continuous calibration recording, with no gap "
+                              "over " +
+                              seconds(kMaxGapS) + " s (split it into two recordings)");
+  io::warn(rec.name + ": " + what +
+           ": the fit interpolates across it; phases labelled in recording.yaml must still match "
+           "the samples' times");
+}
+
 /// The grid spans the time every sensor covers (build_grid). A finger sensor that covers less
 /// than half of the hand IMU's time (it stopped early, or started late) is left out, with a
 /// warning, so that the others keep their data; one that covers more but not all of it shortens
@@ -169,6 +204,9 @@ void drop_or_warn_short_sensors(CalibRecording& rec) {
              limits);
 }
 
+/// The longest step between two samples of a held stretch, s (a longer one is a gap).
+constexpr double kHeldStepS = 0.1;
+
 /// A stretch of a channel whose three axes hold one value (samples [begin, end)) while the
 /// chip's accelerometer contradicts it.
 struct HeldRun {
@@ -187,7 +225,8 @@ std::optional<HeldRun> contradicted_run(const RawChannel& ch, const RawChannel& 
   std::optional<HeldRun> worst;
   for (std::size_t i = 0; i < ch.v.size();) {
     std::size_t j = i + 1;
-    while (j < ch.v.size() && ch.v[j] == ch.v[i]) ++j;
+    // (A gap ends a stretch: a reading that repeats across it is not held through it.)
+    while (j < ch.v.size() && ch.v[j] == ch.v[i] && ch.t_s[j] - ch.t_s[j - 1] <= kHeldStepS) ++j;
     const double t0 = ch.t_s[i], t1 = ch.t_s[j - 1];
     if (t1 - t0 >= min_s) {
       const Vec3d w = rate ? ch.v[i] : Vec3d::Zero();
@@ -236,6 +275,33 @@ bool same_chip_matrices(const std::map<SensorId, ImuIntrinsics>& a,
   return true;
 }
 
+/// The held stretches of the accelerometer `acc` of at least `min_s` during which the chip's
+/// gyroscope turns it by more than `max_rad` about axes that would move gravity's direction (the
+/// rate's part perpendicular to the held reading, integrated over the stretch). Returns the worst.
+std::optional<HeldRun> turned_while_acc_held(const RawChannel& acc, const RawChannel& gyr,
+                                             double min_s, double max_rad) {
+  std::optional<HeldRun> worst;
+  for (std::size_t i = 0; i < acc.v.size();) {
+    std::size_t j = i + 1;
+    while (j < acc.v.size() && acc.v[j] == acc.v[i] && acc.t_s[j] - acc.t_s[j - 1] <= kHeldStepS)
+      ++j;
+    const double t0 = acc.t_s[i], t1 = acc.t_s[j - 1];
+    const double n = acc.v[i].norm();
+    if (t1 - t0 >= min_s && n > 0.0) {
+      const Vec3d u = acc.v[i] / n;
+      double turned = 0.0;
+      auto k = static_cast<std::size_t>(std::lower_bound(gyr.t_s.begin(), gyr.t_s.end(), t0) -
+                                        gyr.t_s.begin());
+      for (; k + 1 < gyr.v.size() && gyr.t_s[k + 1] <= t1; ++k)
+        turned += gyr.v[k].cross(u).norm() * (gyr.t_s[k + 1] - gyr.t_s[k]);
+      if (turned > max_rad && (!worst || turned > worst->disagreement_rad))
+        worst = HeldRun{i, j, turned};
+    }
+    i = j;
+  }
+  return worst;
+}
+
 /// Sensors that cannot be live (docs/calibration.md, "Faulty sensors"): a gyroscope whose three
 /// axes hold one value for at least kHeldS while the chip's own accelerometer shows it turning
 /// otherwise, by more than kTurnRad (contradicted_run); a magnetometer that holds one value while
@@ -248,7 +314,7 @@ bool same_chip_matrices(const std::map<SensorId, ImuIntrinsics>& a,
 /// magnetometer loses only the magnetometer. The hand IMU is needed by every finger: a faulty one
 /// is an input error.
 void drop_faulty_sensors(CalibRecording& rec) {
-  constexpr double kHeldS = 1.0, kDeadAccM_s2 = 2.0, kTurnRad = 30.0 * kRadPerDeg;
+  constexpr double kHeldS = 0.25, kDeadAccM_s2 = 2.0, kTurnRad = 30.0 * kRadPerDeg;
   constexpr std::size_t kMinSamples = 100;
   auto describe = [](const char* what, const RawChannel& ch, const HeldRun& run) {
     std::ostringstream os;
@@ -265,6 +331,15 @@ void drop_faulty_sensors(CalibRecording& rec) {
     std::string fault;
     if (const auto run = contradicted_run(r.gyr, r.acc, true, kHeldS, kTurnRad)) {
       fault = describe("gyroscope", r.gyr, *run);
+    } else if (const auto arun = turned_while_acc_held(r.acc, r.gyr, kHeldS, kTurnRad)) {
+      std::ostringstream os;
+      const Vec3d& v = r.acc.v[arun->begin];
+      os << "accelerometer holds one value [" << v.x() << ", " << v.y() << ", " << v.z() << "] for "
+         << seconds(r.acc.t_s[arun->end - 1] - r.acc.t_s[arun->begin]) << " s from "
+         << seconds(r.acc.t_s[arun->begin])
+         << " s into the recording while its gyroscope turns the chip by "
+         << std::lround(arun->disagreement_rad * kDegPerRad) << " deg";
+      fault = os.str();
     } else if (r.acc.v.size() >= kMinSamples && median_norm(r.acc) < kDeadAccM_s2) {
       std::ostringstream os;
       os << "accelerometer reads no gravity (median |a| " << median_norm(r.acc) << " m/s2)";
@@ -421,6 +496,7 @@ CalibRecording make_recording(const io::RecordingMeta& meta, const std::vector<I
       r.mag.v.push_back(smp.mag_ut);
     }
   }
+  check_gaps(rec);
   drop_faulty_sensors(rec);
   drop_or_warn_short_sensors(rec);
   build_grid(rec, options);

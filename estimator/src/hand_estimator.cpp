@@ -154,8 +154,12 @@ void HandEstimator::push(const ImuSample& s) {
     }
     return;
   }
-  const bool stuck = stuck_gyroscope_(s);
-  if (stuck && !s.has_acc && !s.has_mag) return;
+  const bool drop_acc = faulty_accelerometer_(s);  // before the gyroscope's bookkeeping moves on
+  const bool drop_gyr = stuck_gyroscope_(s);
+  ImuSample in = s;
+  if (drop_gyr) in.has_gyr = false;
+  if (drop_acc) in.has_acc = false;
+  if (!in.has_gyr && !in.has_acc && !in.has_mag) return;
   ImuSample& p = s_.pending[s.sensor];
   if (!s_.pending_has[s.sensor]) {
     p = ImuSample{};
@@ -163,13 +167,101 @@ void HandEstimator::push(const ImuSample& s) {
     p.sensor = s.sensor;
     s_.pending_has[s.sensor] = true;
   }
-  if (stuck) {
-    ImuSample without_gyr = s;
-    without_gyr.has_gyr = false;
-    merge_sample(p, without_gyr);
-  } else {
-    merge_sample(p, s);
+  merge_sample(p, in);
+}
+
+void HandEstimator::unpaired_check_(int f, std::int64_t t) {
+  // A finger steps once its four sensors have delivered gyroscope and accelerometer at one
+  // instant (rows with one timestamp, SPEC §3). Sensors that all deliver, but never at one
+  // instant (per-sensor timestamps that differ by a microsecond), would leave it unestimated
+  // without a word: after kUnpairedNs of it, say so once.
+  constexpr std::int64_t kUnpairedNs = 2'000'000'000;
+  const auto& ff = fingers_[f];
+  auto& w = s_.unpaired[f];
+  if (ff->initialised()) {
+    w = HandEstimatorState::Unpaired{};
+    return;
   }
+  if (!w.waiting) {
+    w.waiting = true;
+    w.since_ns = t;
+  }
+  if (w.warned || t - w.since_ns < kUnpairedNs) return;
+  std::string names;
+  bool all_deliver = true;
+  for (int k = 0; k < kFingerSensors; ++k) {
+    const SensorId id = k == 0 ? kHandSensor : sensor_id(static_cast<Finger>(f), k - 1);
+    names += (names.empty() ? "" : ", ") + sensor_name(id);
+    all_deliver = all_deliver && (s_.gyr_seen & (1u << id)) && !(s_.silent & (1u << id));
+  }
+  if (!all_deliver) return;  // a silent sensor is named by the silence warning
+  w.warned = true;
+  fault_warn_("finger " + std::string(finger_name(static_cast<Finger>(f))) + " not estimated for " +
+              seconds_text(t - w.since_ns) + " up to " + std::to_string(t) + " ns: its sensors (" +
+              names +
+              ") deliver, but never gyroscope and accelerometer at one instant; expected the "
+              "rows of one sampling instant to carry the same timestamp_ns (SPEC §3), and "
+              "accelerometers that read gravity");
+}
+
+bool HandEstimator::faulty_accelerometer_(const ImuSample& s) {
+  // docs/estimator.md "Faults": an accelerometer whose three axes hold one value for at least
+  // kHeldNs while the chip's gyroscope turns it by more than kTurnRad about axes that move
+  // gravity's direction (the rate's part perpendicular to the held reading, integrated), and one
+  // that reads no gravity (|a| < kNoGravity: off or disconnected; no hand motion keeps a chip in
+  // free fall). Their samples are dropped (the finger runs on gyroscopes and constraints; a
+  // finger or hand that has not started waits for an accelerometer); each fault is named once
+  // when it has lasted kHeldNs.
+  constexpr std::int64_t kHeldNs = 250'000'000, kHeldStepNs = 100'000'000;
+  constexpr double kTurnRad = 30.0 * kRadPerDeg, kNoGravity = 2.0;
+  HandEstimatorState::HeldAcc& a = s_.held_acc[s.sensor];
+  const HandEstimatorState::HeldGyro& g = s_.held[s.sensor];
+  auto who = [&] { return "sensor " + sensor_name(s.sensor) + " accelerometer"; };
+  // The gyroscope turns a held accelerometer (rate of before this sample over the step).
+  if (s.has_gyr && a.active && !a.stuck && g.active && s.t_ns > g.t_last_ns &&
+      s.t_ns - g.t_last_ns <= kHeldStepNs) {
+    const double n = a.value.norm();
+    if (n > 0.0)
+      a.turned_rad +=
+          g.value.cross(a.value / n).norm() * 1e-9 * static_cast<double>(s.t_ns - g.t_last_ns);
+    if (a.turned_rad > kTurnRad && s.t_ns - a.t_start_ns >= kHeldNs) {
+      a.stuck = true;
+      fault_warn_(who() + " has held [" + std::to_string(a.value.x()) + ", " +
+                  std::to_string(a.value.y()) + ", " + std::to_string(a.value.z()) +
+                  "] m/s2 since " + std::to_string(a.t_start_ns) +
+                  " ns while its gyroscope turned the chip by " +
+                  std::to_string(std::lround(a.turned_rad * kDegPerRad)) +
+                  " deg: a stuck chip; its accelerometer is not used until it reads again");
+    }
+  }
+  if (!s.has_acc) return false;
+  if (!(a.active && s.acc_m_s2 == a.value && s.t_ns - a.t_last_ns <= kHeldStepNs)) {
+    if (a.stuck)
+      fault_warn_(who() + " reads again at " + std::to_string(s.t_ns) + " ns: used again");
+    const bool dead = a.dead, dead_warned = a.dead_warned;
+    const std::int64_t dead_since = a.dead_since_ns;
+    a = HandEstimatorState::HeldAcc{};
+    a.active = true;
+    a.value = s.acc_m_s2;
+    a.t_start_ns = s.t_ns;
+    a.dead = dead, a.dead_warned = dead_warned, a.dead_since_ns = dead_since;
+  }
+  a.t_last_ns = s.t_ns;
+  const bool no_gravity = s.acc_m_s2.norm() < kNoGravity;
+  if (no_gravity) {
+    if (!a.dead) a.dead = true, a.dead_since_ns = s.t_ns;
+    if (!a.dead_warned && s.t_ns - a.dead_since_ns >= kHeldNs) {
+      a.dead_warned = true;
+      fault_warn_(who() + " has read no gravity (|a| < 2 m/s2) since " +
+                  std::to_string(a.dead_since_ns) +
+                  " ns: off or disconnected; such readings are not used");
+    }
+  } else if (a.dead) {
+    if (a.dead_warned)
+      fault_warn_(who() + " reads gravity again at " + std::to_string(s.t_ns) + " ns: used again");
+    a.dead = a.dead_warned = false;
+  }
+  return a.stuck || no_gravity;
 }
 
 bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
@@ -182,7 +274,9 @@ bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
   constexpr std::int64_t kHeldNs = 250'000'000;
   constexpr double kTurnRad = 30.0 * kRadPerDeg;
   HandEstimatorState::HeldGyro& h = s_.held[s.sensor];
-  if (s.has_gyr && !(h.active && s.gyr_rad_s == h.value)) {
+  // (A gap ends a stretch: a reading that repeats across it is not held through it.)
+  constexpr std::int64_t kHeldStepNs = 100'000'000;
+  if (s.has_gyr && !(h.active && s.gyr_rad_s == h.value && s.t_ns - h.t_last_ns <= kHeldStepNs)) {
     if (h.stuck)
       fault_warn_("sensor " + sensor_name(s.sensor) + " gyroscope reads again at " +
                   std::to_string(s.t_ns) + " ns: used again");
@@ -191,6 +285,7 @@ bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
     h.value = s.gyr_rad_s;
     h.t_start_ns = s.t_ns;
   }
+  if (s.has_gyr) h.t_last_ns = s.t_ns;
   if (s.has_acc && h.active && !h.stuck) {
     const double n = s.acc_m_s2.norm();
     if (n > 5.0 && n < 15.0) {
@@ -425,6 +520,7 @@ void HandEstimator::process_instant_() {
     in.hand_at_rest = hand_.initialised() && hand_.diagnostics().at_rest;
     in.hand_mag_disturbed = hand_.initialised() && hand_.diagnostics().magnetic_disturbance;
     if (present) ff->step(in);
+    if (present) unpaired_check_(static_cast<int>(f), t);
   }
 
   if (s_.carry_pending) apply_carry_();

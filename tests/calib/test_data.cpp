@@ -112,8 +112,10 @@ std::vector<ImuSample> hand_gyroscope(double duration_s, Rate w, Jitter jitter_s
     m.has_gyr = true;
     m.gyr_rad_s = w(static_cast<double>(m.t_ns) * 1e-9, i);
     if (i % 2 == 0) {
+      // A live chip's accelerometer is never bit-constant (one held while the gyroscope turns
+      // the chip is taken for stuck, data.cpp): a little deterministic "noise".
       m.has_acc = true;
-      m.acc_m_s2 = Vec3d(9.81, 0.0, 0.0);
+      m.acc_m_s2 = Vec3d(9.81 + 0.01 * std::sin(1.3 * i), 0.0, 0.0);
     }
     out.push_back(m);
   }
@@ -263,21 +265,33 @@ CalibRecording recording_warning(const sim::SimRecording& r, const std::vector<I
 TEST(FaultySensors, AStuckGyroscopeOrADeadAccelerometerIsLeftOutAndNamed) {
   // A calibration of the index and middle fingers. The index medial gyroscope freezes at 20 s
   // (an I2C read that keeps returning the last value), the middle distal accelerometer reads
-  // zeros (a broken wire), the index distal magnetometer freezes. Before, the fit used them: a
-  // confidently wrong axis, and "no flat phase" for the dead accelerometer.
+  // zeros (a broken wire), the index distal magnetometer freezes, and more below. Before, the fit
+  // used them: a confidently wrong axis, and "no flat phase" for the dead accelerometer.
   sim::SimOptions so;
   so.seed = 3;
   so.fingers = 0b00110;
   const sim::SimRecording r = sim::simulate(so);
   const SensorId gyr_id = sensor_id(Finger::kIndex, 1), acc_id = sensor_id(Finger::kMiddle, 2),
-                 mag_id = sensor_id(Finger::kIndex, 2);
+                 mag_id = sensor_id(Finger::kIndex, 2), held_acc_id = sensor_id(Finger::kIndex, 0),
+                 short_id = sensor_id(Finger::kMiddle, 0);
   std::vector<ImuSample> samples = r.samples;
-  std::optional<Vec3d> frozen, frozen_mag;
+  std::optional<Vec3d> frozen, frozen_mag, frozen_acc, frozen_short;
   for (ImuSample& s : samples) {
-    const bool late = s.t_ns - r.samples.front().t_ns >= 20'000'000'000;
+    const std::int64_t dt = s.t_ns - r.samples.front().t_ns;
+    const bool late = dt >= 20'000'000'000;
     if (s.sensor == gyr_id && s.has_gyr && late) {
       if (!frozen) frozen = s.gyr_rad_s;
       s.gyr_rad_s = *frozen;
+    }
+    // A non-zero accelerometer reading held from 20 s; a gyroscope held for 0.9 s of the flex
+    // phase (10-10.9 s: before, its segment frames came out 178 deg off, "identified").
+    if (s.sensor == held_acc_id && s.has_acc && late) {
+      if (!frozen_acc) frozen_acc = s.acc_m_s2;
+      s.acc_m_s2 = *frozen_acc;
+    }
+    if (s.sensor == short_id && s.has_gyr && dt >= 10'000'000'000 && dt < 10'900'000'000) {
+      if (!frozen_short) frozen_short = s.gyr_rad_s;
+      s.gyr_rad_s = *frozen_short;
     }
     if (s.sensor == acc_id && s.has_acc) s.acc_m_s2.setZero();
     if (s.sensor == mag_id && s.has_mag && late) {
@@ -288,7 +302,7 @@ TEST(FaultySensors, AStuckGyroscopeOrADeadAccelerometerIsLeftOutAndNamed) {
   std::vector<std::string> warnings;
   const CalibRecording rec = recording_warning(r, samples, &warnings);
   for (const std::string& w : warnings) std::printf("%s\n", w.c_str());
-  ASSERT_EQ(warnings.size(), 3u);
+  ASSERT_EQ(warnings.size(), 5u);
   auto warned = [&](const std::string& a, const std::string& b) {
     return std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) {
       return w.find(a) != std::string::npos && w.find(b) != std::string::npos;
@@ -297,11 +311,16 @@ TEST(FaultySensors, AStuckGyroscopeOrADeadAccelerometerIsLeftOutAndNamed) {
   EXPECT_TRUE(warned("'index_medial': gyroscope holds one value", "from 20 s")) << warnings[0];
   EXPECT_TRUE(warned("'middle_distal': accelerometer reads no gravity", "left out of the fit"));
   EXPECT_TRUE(warned("'index_distal': magnetometer holds one value", "magnetometer is left out"));
+  EXPECT_TRUE(
+      warned("'index_proximal': accelerometer holds one value", "gyroscope turns the chip"));
+  EXPECT_TRUE(warned("'middle_proximal': gyroscope holds one value", "for 0.9 s from 10 s"));
   EXPECT_FALSE(rec.has_sensor(gyr_id));
   EXPECT_FALSE(rec.has_sensor(acc_id));
   EXPECT_TRUE(rec.has_sensor(mag_id));
   EXPECT_TRUE(rec.sensors[mag_id].mag_ut.empty());
-  for (SensorId s : {kHandSensor, sensor_id(Finger::kIndex, 0), sensor_id(Finger::kMiddle, 1)})
+  EXPECT_FALSE(rec.has_sensor(held_acc_id));
+  EXPECT_FALSE(rec.has_sensor(short_id));
+  for (SensorId s : {kHandSensor, sensor_id(Finger::kMiddle, 1)})
     EXPECT_TRUE(rec.has_sensor(s)) << sensor_name(s);
   // The same recording untouched: no warning.
   warnings.clear();
@@ -342,6 +361,39 @@ TEST(FaultySensors, ASensorThatStopsEarlyIsNamedAndDoesNotCutTheOthersShort) {
   EXPECT_FALSE(rec.has_sensor(early));
   EXPECT_TRUE(rec.has_sensor(late));
   EXPECT_NEAR(static_cast<double>(rec.size) * rec.dt_s, 45.0, 0.1);
+}
+
+TEST(FaultySensors, AGapInTheSamplesIsNamedAndADaysGapRefused) {
+  // Every row after 25 s moved later by 10 s: a warning (the grid interpolates across the gap).
+  // By 1e6 s (11.6 days): an input error; before, the grid filled 16.5 GB and the fit ended
+  // with std::bad_alloc (exit 1).
+  sim::SimOptions so;
+  so.seed = 3;
+  so.fingers = 0b00010;
+  const sim::SimRecording r = sim::simulate(so);
+  const std::int64_t t0 = r.samples.front().t_ns;
+  auto shifted = [&](double by_s) {
+    std::vector<ImuSample> out = r.samples;
+    for (ImuSample& s : out)
+      if (s.t_ns - t0 >= 25'000'000'000) s.t_ns += static_cast<std::int64_t>(by_s * 1e9);
+    return out;
+  };
+  std::vector<std::string> warnings;
+  recording_warning(r, shifted(10.0), &warnings);
+  ASSERT_EQ(warnings.size(), 1u) << ::testing::PrintToString(warnings);
+  EXPECT_NE(warnings[0].find("a gap of 10 s in the samples of sensor"), std::string::npos)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("after 25 s into the recording (4 sensor(s)"), std::string::npos)
+      << warnings[0];
+  warnings.clear();
+  try {
+    recording_warning(r, shifted(1e6), &warnings);
+    ADD_FAILURE() << "no error for a gap of 1e6 s";
+  } catch (const io::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected one continuous calibration recording"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(FaultySensors, NoiseFreeSensorsAtRestOrTurningSteadilyAreNotFaulty) {

@@ -250,6 +250,76 @@ TEST(Faults, AStuckGyroscopeIsNamedAndCountsAsSilentUntilItReadsAgain) {
         << finger_name(f);
 }
 
+TEST(Faults, AStuckOrDeadAccelerometerIsNamedAndNotUsed) {
+  // The index medial accelerometer holds its reading from 12 s to 15 s while the finger moves:
+  // named, its readings dropped (the finger runs on gyroscopes and constraints) until it reads
+  // again. The hand accelerometer reading zeros all along: named; the hand and the fingers,
+  // which start from the accelerometers, are never valid (before: hand_valid on every row,
+  // 116 deg RMS off).
+  const auto& rec = free_rec();
+  const Result& clean = free_clean();
+  const SensorId id = sensor_id(Finger::kIndex, 1);
+  std::vector<ImuSample> held = rec.samples, dead = rec.samples;
+  std::optional<Vec3d> frozen;
+  for (ImuSample& s : held) {
+    const double t = t_s(rec, s.t_ns);
+    if (s.sensor != id || !s.has_acc || t < kSilentFrom || t >= kSilentTo) continue;
+    if (!frozen) frozen = s.acc_m_s2;
+    s.acc_m_s2 = *frozen;
+  }
+  for (ImuSample& s : dead)
+    if (s.sensor == kHandSensor && s.has_acc) s.acc_m_s2.setZero();
+  const Result r = run(rec, held);
+  for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+  EXPECT_TRUE(r.covariances_ok);
+  ASSERT_EQ(r.rows.size(), clean.rows.size());
+  EXPECT_EQ(count_with(r.warnings, "sensor index_medial accelerometer has held"), 1);
+  EXPECT_EQ(count_with(r.warnings, "sensor index_medial accelerometer reads again"), 1);
+  EXPECT_EQ(r.warnings.size(), 2u);
+  const Err during = finger_error(rec, r, Finger::kIndex, kSilentFrom + 0.5, kSilentTo);
+  const Err during_clean = finger_error(rec, clean, Finger::kIndex, kSilentFrom + 0.5, kSilentTo);
+  print_error("index, accelerometer held", during);
+  print_error("index, no fault", during_clean);
+  EXPECT_EQ(during.invalid, 0);
+  EXPECT_LT(during.tip_rms_mm, during_clean.tip_rms_mm + 3.0);
+  const Err late = finger_error(rec, r, Finger::kIndex, kSilentTo + 2.0, 30.0);
+  const Err late_clean = finger_error(rec, clean, Finger::kIndex, kSilentTo + 2.0, 30.0);
+  EXPECT_LT(late.tip_rms_mm, late_clean.tip_rms_mm + 1.0);
+
+  const Result d = run(rec, dead);
+  for (const std::string& w : d.warnings) std::printf("  warning: %s\n", w.c_str());
+  EXPECT_EQ(count_with(d.warnings, "sensor hand accelerometer has read no gravity"), 1);
+  ASSERT_EQ(d.rows.size(), clean.rows.size());
+  int valid = 0;
+  for (const auto& row : d.rows) {
+    valid += row.hand_valid ? 1 : 0;
+    for (const auto& f : row.fingers) valid += f.valid ? 1 : 0;
+  }
+  EXPECT_EQ(valid, 0);
+}
+
+TEST(Faults, AFingerWhoseSensorsNeverShareAnInstantIsNamed) {
+  // The index medial rows 1 us later than the others': every sensor delivers, but the index's
+  // four never at one instant, so the index is not estimated. Before, that was without a word
+  // (exit 0, index_valid 0 on every row); now one warning names the finger and its sensors.
+  const auto& rec = free_rec();
+  const SensorId id = sensor_id(Finger::kIndex, 1);
+  std::vector<ImuSample> samples = rec.samples;
+  for (ImuSample& s : samples)
+    if (s.sensor == id) s.t_ns += 1000;
+  std::stable_sort(samples.begin(), samples.end(),
+                   [](const ImuSample& a, const ImuSample& b) { return a.t_ns < b.t_ns; });
+  const Result r = run(rec, samples);
+  ASSERT_EQ(r.warnings.size(), 1u) << ::testing::PrintToString(r.warnings);
+  EXPECT_NE(r.warnings[0].find("finger index not estimated for 2.0"), std::string::npos)
+      << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("(hand, index_proximal, index_medial, index_distal) deliver"),
+            std::string::npos)
+      << r.warnings[0];
+  EXPECT_EQ(finger_error(rec, r, Finger::kIndex, 0.0, 30.0).rows, 0);
+  EXPECT_GT(finger_error(rec, r, Finger::kMiddle, 0.0, 30.0).rows, 5000);
+}
+
 TEST(Faults, FingertipSensorSilentMidRunRecoversWithinTwoSeconds) {
   const auto& rec = free_rec();
   const Result& clean = free_clean();

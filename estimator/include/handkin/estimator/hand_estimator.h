@@ -33,7 +33,9 @@
 // io::warn message. The bookkeeping costs a few comparisons per instant.
 // A stuck gyroscope (its three axes holding one value for 1 s while the chip's accelerometer
 // shows it turning otherwise, by more than 30°) is named in a warning and its samples are dropped
-// until its reading changes: to the filters it is a silent sensor.
+// until its reading changes: to the filters it is a silent sensor. An accelerometer holding one
+// value while the gyroscope turns the chip by more than 30°, or reading no gravity (|a| < 2
+// m/s²), is named and its readings are dropped.
 //
 // Outputs (SPEC §2, §5): q_H_segment per segment, joint angles (R_neutral^T R_parent_child as
 // Z-X-Y Cardan angles, degrees), fingertips by forward kinematics (model/kinematics.h, mm in H),
@@ -142,12 +144,34 @@ struct HandEstimatorState {
     bool active = false;  ///< a gyroscope reading has been seen
     Vec3d value = Vec3d::Zero();
     std::int64_t t_start_ns = 0;
-    bool have_a0 = false;  ///< an accelerometer reading near g since t_start_ns
+    std::int64_t t_last_ns = 0;  ///< the last gyroscope sample's time
+    bool have_a0 = false;        ///< an accelerometer reading near g since t_start_ns
     Vec3d a0 = Vec3d::Zero();
     std::int64_t t_a0_ns = 0;
     bool stuck = false;  ///< flagged: its gyroscope samples are dropped until the value changes
   };
   std::array<HeldGyro, kNumSensors> held{};
+  /// Per sensor: the accelerometer's reading held since t_start_ns and how far the gyroscope
+  /// has turned the chip since (stuck-chip detection), and readings without gravity.
+  struct HeldAcc {
+    bool active = false;
+    Vec3d value = Vec3d::Zero();
+    std::int64_t t_start_ns = 0;
+    std::int64_t t_last_ns = 0;
+    double turned_rad = 0.0;
+    bool stuck = false;  ///< flagged: its accelerometer samples are dropped until they change
+    bool dead = false;   ///< reading no gravity since dead_since_ns
+    bool dead_warned = false;
+    std::int64_t dead_since_ns = 0;
+  };
+  std::array<HeldAcc, kNumSensors> held_acc{};
+  /// Per finger: not initialised since since_ns although its sensors deliver (warned once).
+  struct Unpaired {
+    bool waiting = false;
+    std::int64_t since_ns = 0;
+    bool warned = false;
+  };
+  std::array<Unpaired, kNumFingers> unpaired{};
 };
 
 class HandEstimator {
@@ -193,6 +217,12 @@ class HandEstimator {
   /// Stuck-gyroscope bookkeeping of a pushed sample; true when its gyroscope reading is to be
   /// dropped (the chip is flagged stuck).
   bool stuck_gyroscope_(const ImuSample& s);
+  /// Stuck or dead accelerometer bookkeeping of a pushed sample; true when its accelerometer
+  /// reading is to be dropped.
+  bool faulty_accelerometer_(const ImuSample& s);
+  /// After finger f stepped at t: a finger that stays uninitialised although its sensors deliver
+  /// is named once.
+  void unpaired_check_(int f, std::int64_t t);
   void restart_finger_(int f);
   void restart_hand_();
   /// After the filters stepped: a restarted filter that has re-initialised gets its carry.
