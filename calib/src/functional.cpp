@@ -1191,9 +1191,31 @@ HandModel fit_functional(const std::vector<CalibRecording>& recs, const FitOptio
     const int a0 = at;
     Vec3d sd = triple(derived_sd, at);
     if (!p.middle_defines_y) {
+      // The layout is fitted to the other root centres: when the recording excited none of them
+      // (their sd near the prior's), H's heading is the priors' own and not determined at all
+      // (a recording that ends before the hand shake put it 104 deg off). Then the sd about x
+      // is that of a uniform angle, 180/√3 deg. derived_vector's order: the hand's 3, then per
+      // present finger its root centre's 3 and 12 per segment.
+      bool any_root_seen = false;
+      int at_finger = 3;
+      for (Finger f : kAllFingers) {
+        if (!p.has_finger[static_cast<int>(f)]) continue;
+        const bool used =
+            f != Finger::kThumb || !(p.has_finger[1] || p.has_finger[3] || p.has_finger[4]);
+        const Vec3d ratio = noise3(at_finger).cwiseQuotient(root_centre_sd_mm(f, o.prior_dims));
+        if (used && ratio.maxCoeff() <= o.not_excited_ratio) any_root_seen = true;
+        at_finger += 3 + 12 * kSegmentsPerFinger;
+      }
+      const double heading_sd_deg = any_root_seen ? layout_sd_deg : 180.0 / std::sqrt(3.0);
       const Vec3d x = p.x[kHandSensor].normalized();
-      for (int c = 0; c < 3; ++c) sd[c] = std::hypot(sd[c], layout_sd_deg * x[c]);
-      verdict("hand.q_seg_imu", Verdict::kWeak, no_middle);
+      for (int c = 0; c < 3; ++c) sd[c] = std::hypot(sd[c], heading_sd_deg * x[c]);
+      if (any_root_seen)
+        verdict("hand.q_seg_imu", Verdict::kWeak, no_middle);
+      else
+        verdict("hand.q_seg_imu", Verdict::kNotExcited,
+                "no middle finger, and the recording excited none of the other MCP centres: H's "
+                "y about x is not determined (sd " +
+                    fmt(heading_sd_deg) + " deg, a uniform angle)");
     } else {
       rot_verdict("hand.q_seg_imu", noise3(a0), "hand frame poorly determined");
     }

@@ -394,6 +394,18 @@ TEST(Verdicts, WithoutAMiddleFingerTheHandFrameIsTheLayoutsAndSaysSo) {
   for (int c = 0; c < 3; ++c) EXPECT_LT(std::abs(e[c]), 3.0 * sd[c]) << c << ": " << e.transpose();
   EXPECT_LT(e.norm(), 8.0) << e.transpose();
   EXPECT_GT(sd.norm(), 3.0) << sd.transpose();
+  // The recording cut at 25 s, before the hand turns fast: no MCP centre is excited, the layout
+  // rests on the priors alone, and the hand's heading is not determined (it came out 42-104 deg
+  // off with "weak, sd 4 deg" on other subjects).
+  std::vector<ImuSample> cut;
+  for (const ImuSample& smp : r.samples)
+    if (smp.t_ns - r.samples.front().t_ns < 25'000'000'000) cut.push_back(smp);
+  const HandModel mc = fit({make_recording(r.meta, cut, "no_middle_cut")}, FitOptions{});
+  v = find_verdict(mc, "hand.q_seg_imu");
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->verdict, Verdict::kNotExcited) << v->reason;
+  ASSERT_TRUE(mc.uncertainty && mc.uncertainty->hand_q_seg_imu_deg);
+  EXPECT_GT(mc.uncertainty->hand_q_seg_imu_deg->norm(), 90.0);
 }
 
 TEST(Verdicts, NoAbductionMeansTheAbductionAxisIsNotExcited) {
