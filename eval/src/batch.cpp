@@ -461,7 +461,29 @@ Results run_batch(const Manifest& manifest, const Pipeline& pipeline, const Batc
       pipeline.run(model, task.dir, est);
       s.estimates = est.string();
       const Trial trial = load_trial(task.dir, est);
-      for (const auto& m : score_trial(trial))
+      const std::vector<Metric> scores = score_trial(trial);
+      // A recording with nothing to score is not "scored": say why (before, it counted as ok).
+      const bool scored = std::any_of(scores.begin(), scores.end(), [](const Metric& m) {
+        return m.name != "samples_count" && m.name != "gyr_saturated_share" &&
+               m.name != "unmatched_count";
+      });
+      if (!scored) {
+        std::string why;
+        if (!trial.ref)
+          why = "no reference.csv, and the protocol's phases give nothing to score without one";
+        else if (trial.alignment.size() == 0)
+          why = "none of the " + std::to_string(trial.est.t_ns.size()) +
+                " estimate rows has a reference row with its timestamp_ns (reference.csv's "
+                "times in another unit or clock?)";
+        else
+          why =
+              "reference.csv has none of the columns the metrics compare (SPEC §3 names: "
+              "<finger>_tip_x_mm, <joint>_flex_deg, hand_qw, ...)";
+        io::throw_input_error(task.dir.string(), 0,
+                              "nothing to score: " + why +
+                                  "; expected a reference the estimates can be compared with");
+      }
+      for (const auto& m : scores)
         rec_rows[t].push_back(
             {e.name, e.subject, e.method, task.name, s.protocol, m.name, m.value});
       s.seconds = seconds_since(t0);

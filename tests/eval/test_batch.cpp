@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "handkin/eval/batch.h"
@@ -266,6 +267,55 @@ TEST(Batch, ScoresEveryEntryAndIsolatesFailures) {
   for (const auto& x : merged.rows)
     scored_merged += x.metric != "eval_seconds" && x.metric != "fit_seconds";
   EXPECT_EQ(scored, scored_merged);
+}
+
+TEST(Batch, ARecordingWithNothingToScoreFailsAndSaysWhy) {
+  // No reference.csv; reference times in seconds (no row matches); reference columns that are
+  // not SPEC §3's names: each is a failed unit naming the reason (before: "ok", no scores).
+  const TempDir root("nothing");
+  for (const char* n : {"good", "noref", "seconds", "misspelt"})
+    write_rec(root / n, "flexion", "s01");
+  fs::remove(root / "noref" / "reference.csv");
+  auto rewrite = [&](const char* n, std::vector<std::string> cols, double t_scale) {
+    io::TableCsvWriter w(root / n / "reference.csv", cols);
+    std::vector<double> v(cols.size(), 1.0);
+    for (int i = 0; i < 400; ++i)
+      w.write(static_cast<std::int64_t>((1'000'000'000 + i * 5'000'000LL) * t_scale), v.data());
+    w.commit();
+  };
+  rewrite("seconds", {"index_tip_x_mm", "index_tip_y_mm", "index_tip_z_mm"}, 1e-9);
+  rewrite("misspelt", {"index_tip_x", "index_tip_y", "index_tip_z"}, 1.0);
+  Pipeline p;
+  p.run = [](const HandModel&, const fs::path&, const fs::path& out) {
+    io::TableCsvWriter w(out, {"index_tip_x_mm", "index_tip_y_mm", "index_tip_z_mm"});
+    const double v[] = {1.0, 2.0, 3.0};
+    for (int i = 0; i < 400; ++i) w.write(1'000'000'000 + i * 5'000'000LL, v);
+    w.commit();
+  };
+  Manifest m;
+  ManifestEntry e;
+  e.name = e.subject = "s01";
+  e.method = "truth";
+  for (const char* n : {"good", "noref", "seconds", "misspelt"}) e.recordings.push_back(root / n);
+  m.entries.push_back(e);
+  BatchOptions opt;
+  opt.out_dir = root / "out";
+  opt.jobs = 1;
+  opt.progress = Progress::kNone;
+  const Results r = run_batch(m, p, opt);
+  std::map<std::string, std::string> failed;
+  for (const auto& st : r.status)
+    if (!st.ok) failed[st.recording] = st.message;
+  ASSERT_EQ(failed.size(), 3u);
+  EXPECT_NE(failed["noref"].find("nothing to score: no reference.csv"), std::string::npos)
+      << failed["noref"];
+  EXPECT_NE(failed["seconds"].find("none of the 400 estimate rows has a reference row"),
+            std::string::npos)
+      << failed["seconds"];
+  EXPECT_NE(failed["misspelt"].find("has none of the columns the metrics compare"),
+            std::string::npos)
+      << failed["misspelt"];
+  EXPECT_NE(find_row(r, "s01", "good", "index_tip_rms_norm_mm"), nullptr);
 }
 
 TEST(Batch, TreeGroupsBySubjectWithCalibrationFittingTheModel) {
