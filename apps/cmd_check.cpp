@@ -88,6 +88,29 @@ std::string describe_imu(const ImuStats& st) {
                      duration_s(st), per_sensor);
 }
 
+/// A sampling rate no IMU has (over 20 kHz, or under 1 Hz) means timestamps in another unit than
+/// SPEC §2's nanoseconds (µs or ms read as ns give 200 kHz or 200 MHz for a 200 Hz gyroscope):
+/// one warning naming the fastest or slowest channel.
+void warn_implausible_rates(const std::string& file, const ImuStats& st) {
+  constexpr double kMaxHz = 20000.0, kMinHz = 1.0;
+  const char* names[3] = {"gyr", "acc", "mag"};
+  for (SensorId i = 0; i < kNumSensors; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const ChannelStats& c = st.ch[i][k];
+      if (c.count < 10) continue;
+      const double hz = c.rate_hz();
+      if (hz > kMaxHz || (hz > 0.0 && hz < kMinHz)) {
+        io::warn(fmt::format(
+            "{}: sensor {} {} at {:.1f} Hz: expected timestamp_ns in nanoseconds (SPEC §2), "
+            "which give an IMU's rate of 1 Hz to 20 kHz; {}",
+            file, sensor_name(i), names[k], hz,
+            hz > kMaxHz ? "these look like microseconds or milliseconds"
+                        : "these look like a coarser unit or a clock that stalls"));
+        return;
+      }
+    }
+}
+
 std::string check_table(const fs::path& file) {
   io::TableCsvReader reader(file);
   std::int64_t rows = 0, first_t = 0, last_t = 0;
@@ -128,6 +151,7 @@ std::string check_recording(const fs::path& dir) {
   const ImuStats st = scan_imu(reader);
   if (st.rows == 0)
     io::throw_input_error(files.imu.string(), 0, "no samples, expected at least one row");
+  warn_implausible_rates(files.imu.string(), st);
   const double dur = duration_s(st);
   for (const io::Phase& p : meta.phases)
     if (p.start_s > dur + 1.0)
@@ -165,7 +189,9 @@ std::string check_path(const fs::path& p) {
   if (ends(".yaml") || ends(".yml")) return check_model(p);
   if (name == "imu.csv" || name == "imu.csv.gz") {
     io::ImuCsvReader reader(p);
-    return "valid IMU stream: " + describe_imu(scan_imu(reader));
+    const ImuStats st = scan_imu(reader);
+    warn_implausible_rates(p.string(), st);
+    return "valid IMU stream: " + describe_imu(st);
   }
   if (ends(".csv") || ends(".csv.gz")) return "valid table: " + check_table(p);
   io::throw_input_error(p.string(), 0,

@@ -154,6 +154,7 @@ void HandEstimator::push(const ImuSample& s) {
     }
     return;
   }
+  if (s.sensor == kHandSensor && s.has_gyr && !s_.rate_checked) check_rate_(s.t_ns);
   const bool drop_acc = faulty_accelerometer_(s);  // before the gyroscope's bookkeeping moves on
   const bool drop_gyr = stuck_gyroscope_(s);
   ImuSample in = s;
@@ -168,6 +169,23 @@ void HandEstimator::push(const ImuSample& s) {
     s_.pending_has[s.sensor] = true;
   }
   merge_sample(p, in);
+}
+
+void HandEstimator::check_rate_(std::int64_t t) {
+  // Timestamps in another unit than SPEC §2's nanoseconds (µs or ms read as ns give a 200 Hz
+  // gyroscope 200 kHz or 200 MHz; every step's dt is then that much too short) are said once,
+  // from the hand gyroscope's first kRateSamples samples.
+  constexpr int kRateSamples = 200;
+  if (s_.rate_count++ == 0) s_.rate_first_ns = t;
+  if (s_.rate_count < kRateSamples) return;
+  s_.rate_checked = true;
+  const double span_s = 1e-9 * static_cast<double>(t - s_.rate_first_ns);
+  const double hz = span_s > 0.0 ? (kRateSamples - 1) / span_s : 0.0;
+  if (hz > 20000.0 || (hz > 0.0 && hz < 1.0))
+    io::warn("the hand gyroscope's first " + std::to_string(kRateSamples) + " samples come at " +
+             std::to_string(std::lround(hz)) +
+             " Hz: expected timestamp_ns in nanoseconds (SPEC §2), which give an IMU's rate of "
+             "1 Hz to 20 kHz; the filters integrate the times as nanoseconds");
 }
 
 void HandEstimator::unpaired_check_(int f, std::int64_t t) {

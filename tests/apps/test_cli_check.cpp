@@ -107,6 +107,22 @@ TEST_F(CliCheck, DegreesPerSecondIsCaught) {
   EXPECT_THAT(r.err, HasSubstr("imu.csv:8: column gyr_y: found '171.9', expected rad/s"));
 }
 
+TEST_F(CliCheck, TimestampsInMicrosecondsAreNamed) {
+  // 20 hand gyroscope rows 5 us apart: a 200 Hz gyroscope with its times in µs read as ns
+  // (200 kHz). Valid, but a warning says what the times look like (before: no word).
+  std::string rows;
+  for (int i = 0; i < 20; ++i)
+    rows += std::to_string(i * 5000) + ",hand,0.01,0.02,0.03,0.1,0.2,9.8,,,\n";
+  const fs::path d = recording("us", rows);
+  const CliRun r = run("check '" + d.string() + "'");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sensor hand gyr at 200000.0 Hz: expected timestamp_ns in "
+                               "nanoseconds (SPEC §2)"));
+  EXPECT_THAT(r.err, HasSubstr("these look like microseconds or milliseconds"));
+  // The usual rates say nothing.
+  EXPECT_EQ(run("check '" + recording("good", kRows).string() + "'").err, "");
+}
+
 TEST_F(CliCheck, MissingFileAndFolder) {
   CliRun r = run("check '" + (dir_ / "nowhere").string() + "'");
   EXPECT_EQ(r.status, 2);

@@ -320,6 +320,17 @@ TEST(Faults, AFingerWhoseSensorsNeverShareAnInstantIsNamed) {
   EXPECT_GT(finger_error(rec, r, Finger::kMiddle, 0.0, 30.0).rows, 5000);
 }
 
+TEST(Faults, TimestampsInMicrosecondsAreNamed) {
+  // The recording's times divided by 1000 (µs written where SPEC §2 has ns): one warning.
+  const auto& rec = free_rec();
+  std::vector<ImuSample> samples(rec.samples.begin(), rec.samples.begin() + 20000);
+  for (ImuSample& s : samples) s.t_ns /= 1000;
+  const Result r = run(rec, samples);
+  EXPECT_EQ(count_with(r.warnings, "expected timestamp_ns in nanoseconds"), 1)
+      << ::testing::PrintToString(r.warnings);
+  EXPECT_EQ(count_with(free_clean().warnings, "expected timestamp_ns in nanoseconds"), 0);
+}
+
 TEST(Faults, FingertipSensorSilentMidRunRecoversWithinTwoSeconds) {
   const auto& rec = free_rec();
   const Result& clean = free_clean();

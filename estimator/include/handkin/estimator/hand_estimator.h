@@ -172,6 +172,10 @@ struct HandEstimatorState {
     bool warned = false;
   };
   std::array<Unpaired, kNumFingers> unpaired{};
+  /// The hand gyroscope's rate over its first samples (timestamps in the wrong unit).
+  int rate_count = 0;
+  std::int64_t rate_first_ns = 0;
+  bool rate_checked = false;
 };
 
 class HandEstimator {
@@ -223,6 +227,8 @@ class HandEstimator {
   /// After finger f stepped at t: a finger that stays uninitialised although its sensors deliver
   /// is named once.
   void unpaired_check_(int f, std::int64_t t);
+  /// The hand gyroscope's sample at t, until its rate has been checked once.
+  void check_rate_(std::int64_t t);
   void restart_finger_(int f);
   void restart_hand_();
   /// After the filters stepped: a restarted filter that has re-initialised gets its carry.
