@@ -262,15 +262,20 @@ CalibRecording recording_warning(const sim::SimRecording& r, const std::vector<I
   return rec;
 }
 
+/// The simulated calibration of subject 3 with the fingers of `fingers` (bit i = finger i).
+sim::SimRecording seed3_calibration(unsigned fingers) {
+  sim::SimOptions so;
+  so.seed = 3;
+  so.fingers = fingers;
+  return sim::simulate(so);
+}
+
 TEST(FaultySensors, AStuckGyroscopeOrADeadAccelerometerIsLeftOutAndNamed) {
   // A calibration of the index and middle fingers. The index medial gyroscope freezes at 20 s
   // (an I2C read that keeps returning the last value), the middle distal accelerometer reads
   // zeros (a broken wire), the index distal magnetometer freezes, and more below. Before, the fit
   // used them: a confidently wrong axis, and "no flat phase" for the dead accelerometer.
-  sim::SimOptions so;
-  so.seed = 3;
-  so.fingers = 0b00110;
-  const sim::SimRecording r = sim::simulate(so);
+  const sim::SimRecording r = seed3_calibration(0b00110);
   const SensorId gyr_id = sensor_id(Finger::kIndex, 1), acc_id = sensor_id(Finger::kMiddle, 2),
                  mag_id = sensor_id(Finger::kIndex, 2), held_acc_id = sensor_id(Finger::kIndex, 0),
                  short_id = sensor_id(Finger::kMiddle, 0);
@@ -339,10 +344,7 @@ TEST(FaultySensors, ASensorThatStopsEarlyIsNamedAndDoesNotCutTheOthersShort) {
   // left out, so the others keep their whole recording (before, every sensor was cut to 20 s
   // without a word). The middle distal sensor stops at 45 s: the grid ends there, and a warning
   // says so.
-  sim::SimOptions so;
-  so.seed = 3;
-  so.fingers = 0b00110;
-  const sim::SimRecording r = sim::simulate(so);
+  const sim::SimRecording r = seed3_calibration(0b00110);
   const std::int64_t t0 = r.samples.front().t_ns;
   const SensorId early = sensor_id(Finger::kIndex, 2), late = sensor_id(Finger::kMiddle, 2);
   std::vector<ImuSample> samples;
@@ -367,10 +369,7 @@ TEST(FaultySensors, AGapInTheSamplesIsNamedAndADaysGapRefused) {
   // Every row after 25 s moved later by 10 s: a warning (the grid interpolates across the gap).
   // By 1e6 s (11.6 days): an input error; before, the grid filled 16.5 GB and the fit ended
   // with std::bad_alloc (exit 1).
-  sim::SimOptions so;
-  so.seed = 3;
-  so.fingers = 0b00010;
-  const sim::SimRecording r = sim::simulate(so);
+  const sim::SimRecording r = seed3_calibration(0b00010);
   const std::int64_t t0 = r.samples.front().t_ns;
   auto shifted = [&](double by_s) {
     std::vector<ImuSample> out = r.samples;
