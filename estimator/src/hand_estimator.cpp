@@ -256,28 +256,26 @@ bool HandEstimator::faulty_accelerometer_(const ImuSample& s) {
   if (!(a.active && s.acc_m_s2 == a.value && s.t_ns - a.t_last_ns <= kHeldStepNs)) {
     if (a.stuck)
       fault_warn_(who() + " reads again at " + std::to_string(s.t_ns) + " ns: used again");
-    const bool dead = a.dead, dead_warned = a.dead_warned;
-    const std::int64_t dead_since = a.dead_since_ns;
     a = HandEstimatorState::HeldAcc{};
     a.active = true;
     a.value = s.acc_m_s2;
     a.t_start_ns = s.t_ns;
-    a.dead = dead, a.dead_warned = dead_warned, a.dead_since_ns = dead_since;
   }
   a.t_last_ns = s.t_ns;
+  HandEstimatorState::NoGravity& d = s_.no_gravity[s.sensor];
   const bool no_gravity = s.acc_m_s2.norm() < kNoGravity;
   if (no_gravity) {
-    if (!a.dead) a.dead = true, a.dead_since_ns = s.t_ns;
-    if (!a.dead_warned && s.t_ns - a.dead_since_ns >= kHeldNs) {
-      a.dead_warned = true;
+    if (!d.active) d.active = true, d.since_ns = s.t_ns;
+    if (!d.warned && s.t_ns - d.since_ns >= kHeldNs) {
+      d.warned = true;
       fault_warn_(who() + " has read no gravity (|a| < 2 m/s2) since " +
-                  std::to_string(a.dead_since_ns) +
+                  std::to_string(d.since_ns) +
                   " ns: off or disconnected; such readings are not used");
     }
-  } else if (a.dead) {
-    if (a.dead_warned)
+  } else if (d.active) {
+    if (d.warned)
       fault_warn_(who() + " reads gravity again at " + std::to_string(s.t_ns) + " ns: used again");
-    a.dead = a.dead_warned = false;
+    d = HandEstimatorState::NoGravity{};
   }
   return a.stuck || no_gravity;
 }

@@ -152,7 +152,7 @@ struct HandEstimatorState {
   };
   std::array<HeldGyro, kNumSensors> held{};
   /// Per sensor: the accelerometer's reading held since t_start_ns and how far the gyroscope
-  /// has turned the chip since (stuck-chip detection), and readings without gravity.
+  /// has turned the chip since (stuck-chip detection).
   struct HeldAcc {
     bool active = false;
     Vec3d value = Vec3d::Zero();
@@ -160,11 +160,15 @@ struct HandEstimatorState {
     std::int64_t t_last_ns = 0;
     double turned_rad = 0.0;
     bool stuck = false;  ///< flagged: its accelerometer samples are dropped until they change
-    bool dead = false;   ///< reading no gravity since dead_since_ns
-    bool dead_warned = false;
-    std::int64_t dead_since_ns = 0;
   };
   std::array<HeldAcc, kNumSensors> held_acc{};
+  /// Per sensor: the accelerometer reading no gravity since since_ns (warned once).
+  struct NoGravity {
+    bool active = false;
+    std::int64_t since_ns = 0;
+    bool warned = false;
+  };
+  std::array<NoGravity, kNumSensors> no_gravity{};
   /// Per finger: not initialised since since_ns although its sensors deliver (warned once).
   struct Unpaired {
     bool waiting = false;
