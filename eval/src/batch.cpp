@@ -5,12 +5,15 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -21,6 +24,7 @@
 #include "handkin/io/errors.h"
 #include "handkin/io/model_yaml.h"
 #include "handkin/io/recording.h"
+#include "handkin/io/table_csv.h"
 #include "handkin/io/yaml_util.h"
 
 namespace handkin::eval {
@@ -137,6 +141,38 @@ class ProgressReporter {
   std::chrono::steady_clock::time_point start_;
   std::mutex mu_;
 };
+
+/// What in a reference would silently change or drop a score: columns that are not SPEC §3's
+/// names (a misspelt one drops its metric) and hand quaternions that are not unit (their
+/// orientation error is then another rotation's). One warning each, naming the recording.
+void warn_reference(const fs::path& dir, const io::Table& ref) {
+  std::string unknown;
+  int n_unknown = 0;
+  for (const std::string& c : ref.columns)
+    if (!io::is_reference_column(c) && n_unknown++ < 5)
+      unknown += (unknown.empty() ? "" : ", ") + c;
+  if (n_unknown > 0)
+    io::warn((dir / "reference.csv").string() + ": " + std::to_string(n_unknown) +
+             " column(s) not of SPEC §3 (" + unknown + (n_unknown > 5 ? ", ..." : "") +
+             "): not scored; expected names such as index_tip_x_mm, index_pip_flex_deg, hand_qw");
+  std::array<std::optional<std::size_t>, 4> q;
+  const char* names[] = {"hand_qw", "hand_qx", "hand_qy", "hand_qz"};
+  for (int i = 0; i < 4; ++i)
+    for (std::size_t c = 0; c < ref.columns.size(); ++c)
+      if (ref.columns[c] == names[i]) q[i] = c;
+  if (!q[0] || !q[1] || !q[2] || !q[3]) return;
+  std::size_t off = 0, first = 0;
+  for (std::size_t r = 0; r < ref.t_ns.size(); ++r) {
+    double n2 = 0.0;
+    for (int i = 0; i < 4; ++i) n2 += ref.data[*q[i]][r] * ref.data[*q[i]][r];
+    if (std::isfinite(n2) && std::abs(std::sqrt(n2) - 1.0) > 1e-3 && off++ == 0) first = r;
+  }
+  if (off > 0)
+    io::warn((dir / "reference.csv").string() + ": hand_qw..hand_qz not a unit quaternion in " +
+             std::to_string(off) + " of " + std::to_string(ref.t_ns.size()) +
+             " rows (the first at timestamp_ns " + std::to_string(ref.t_ns[first]) +
+             "): expected norm 1 within 1e-3 (SPEC §2); the orientation scores use them as read");
+}
 
 StatusRow make_status(const ManifestEntry& e, const std::string& recording,
                       const std::string& protocol, const std::string& stage) {
@@ -483,6 +519,7 @@ Results run_batch(const Manifest& manifest, const Pipeline& pipeline, const Batc
                               "nothing to score: " + why +
                                   "; expected a reference the estimates can be compared with");
       }
+      if (trial.ref) warn_reference(task.dir, *trial.ref);
       for (const auto& m : scores)
         rec_rows[t].push_back(
             {e.name, e.subject, e.method, task.name, s.protocol, m.name, m.value});

@@ -318,6 +318,46 @@ TEST(Batch, ARecordingWithNothingToScoreFailsAndSaysWhy) {
   EXPECT_NE(find_row(r, "s01", "good", "index_tip_rms_norm_mm"), nullptr);
 }
 
+std::vector<std::string>* g_warnings = nullptr;
+void collect_warning(const std::string& m) { g_warnings->push_back(m); }
+
+TEST(Batch, AReferenceWithUnknownColumnsOrNonUnitQuaternionsIsNamed) {
+  // A misspelt column beside right ones drops only its metric, a hand quaternion of norm 2 is
+  // another rotation: scored as before, with a warning each (before: no word).
+  const TempDir root("refwarn");
+  write_rec(root / "odd", "flexion", "s01");
+  {
+    io::TableCsvWriter w(root / "odd" / "reference.csv",
+                         {"index_tip_x_mm", "index_tip_y_mm", "index_tip_z_mm", "index_pip_flex",
+                          "hand_qw", "hand_qx", "hand_qy", "hand_qz"});
+    const double v[] = {1.0, 2.0, 3.0, 4.0, 2.0, 0.0, 0.0, 0.0};
+    for (int i = 0; i < 400; ++i) w.write(1'000'000'000 + i * 5'000'000LL, v);
+    w.commit();
+  }
+  Pipeline p = fake_pipeline();
+  Manifest m;
+  ManifestEntry e;
+  e.name = e.subject = "s01";
+  e.method = "truth";
+  e.recordings.push_back(root / "odd");
+  m.entries.push_back(e);
+  BatchOptions opt;
+  opt.out_dir = root / "out";
+  opt.jobs = 1;
+  opt.progress = Progress::kNone;
+  std::vector<std::string> warnings;
+  g_warnings = &warnings;
+  io::set_warning_sink(&collect_warning);
+  const Results r = run_batch(m, p, opt);
+  io::set_warning_sink(nullptr);
+  ASSERT_EQ(warnings.size(), 2u) << ::testing::PrintToString(warnings);
+  EXPECT_NE(warnings[0].find("1 column(s) not of SPEC §3 (index_pip_flex)"), std::string::npos)
+      << warnings[0];
+  EXPECT_NE(warnings[1].find("not a unit quaternion in 400 of 400 rows"), std::string::npos)
+      << warnings[1];
+  EXPECT_NE(find_row(r, "s01", "odd", "index_tip_rms_norm_mm"), nullptr);
+}
+
 TEST(Batch, TreeGroupsBySubjectWithCalibrationFittingTheModel) {
   const TempDir root("tree");
   make_tree(root);
