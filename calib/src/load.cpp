@@ -22,6 +22,22 @@ CalibRecording load_recording(const std::filesystem::path& dir, const DataOption
   return make_recording(meta, samples, dir.string(), options);
 }
 
+namespace {
+
+/// Two recordings with the same raw samples (every sensor's channels, times and values).
+bool same_samples(const CalibRecording& a, const CalibRecording& b) {
+  for (SensorId s = 0; s < kNumSensors; ++s)
+    for (auto ch : {&RawSensor::gyr, &RawSensor::acc, &RawSensor::mag}) {
+      const RawChannel &x = a.raw[s].*ch, &y = b.raw[s].*ch;
+      if (x.t_s != y.t_s || x.v.size() != y.v.size()) return false;
+      for (std::size_t i = 0; i < x.v.size(); ++i)
+        if (x.v[i] != y.v[i]) return false;
+    }
+  return true;
+}
+
+}  // namespace
+
 HandModel fit(const std::vector<std::filesystem::path>& recording_dirs, const FitOptions& options) {
   // The same folder twice would count its samples twice (weights, the verdicts' sds).
   std::set<std::filesystem::path> seen;
@@ -36,6 +52,13 @@ HandModel fit(const std::vector<std::filesystem::path>& recording_dirs, const Fi
   std::vector<CalibRecording> recs;
   recs.reserve(recording_dirs.size());
   for (const auto& d : recording_dirs) recs.push_back(load_recording(d, options.data));
+  // A copy of a recording in another folder counts the same way: the same samples twice.
+  for (std::size_t a = 0; a < recs.size(); ++a)
+    for (std::size_t b = a + 1; b < recs.size(); ++b)
+      if (same_samples(recs[a], recs[b]))
+        throw io::InputError(recs[b].name, 0, "",
+                             recs[b].name + ": the same samples as " + recs[a].name +
+                                 " (a copy?), expected each recording once");
   return fit(recs, options);
 }
 

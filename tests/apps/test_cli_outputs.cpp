@@ -1,7 +1,7 @@
 // Bad outputs and bad combinations of inputs through the real program, each refused with exit
 // status 2 and one message before any work: an output path that is a folder, empty, or in a
-// folder that does not exist; NaN priors; the same recording folder twice; two subjects in one
-// fit.
+// folder that does not exist; NaN priors; the same recording folder twice, or a copy of it; two
+// subjects in one fit.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -58,6 +58,10 @@ TEST_F(CliOutputs, FitRefusesABadOutputOrBadInputsBeforeFitting) {
   EXPECT_THAT(err_, HasSubstr("--hand-length-mm: found nan"));
   EXPECT_EQ(run("fit --out m.yaml" + r + " '" + rec.string() + "/'"), 2);
   EXPECT_THAT(err_, HasSubstr("given twice"));
+  // A copy in another folder: the same samples twice (it counted twice, shrinking the sds).
+  fs::copy(rec, dir_ / "cal_copy", fs::copy_options::recursive);
+  EXPECT_EQ(run("fit --out m.yaml" + r + " '" + (dir_ / "cal_copy").string() + "'"), 2);
+  EXPECT_THAT(err_, HasSubstr("cal_copy: the same samples as"));
   const fs::path other = recording("cal2", "calibration", 4);
   EXPECT_EQ(run("fit --out '" + (dir_ / "m.yaml").string() + "'" + r + " '" + other.string() + "'"),
             2);
