@@ -155,6 +155,14 @@ void warn_reference(const fs::path& dir, const io::Table& ref) {
     io::warn((dir / "reference.csv").string() + ": " + std::to_string(n_unknown) +
              " column(s) not of SPEC §3 (" + unknown + (n_unknown > 5 ? ", ..." : "") +
              "): not scored; expected names such as index_tip_x_mm, index_pip_flex_deg, hand_qw");
+  std::size_t repeated = 0, first_repeat = 0;
+  for (std::size_t r = 1; r < ref.t_ns.size(); ++r)
+    if (ref.t_ns[r] == ref.t_ns[r - 1] && repeated++ == 0) first_repeat = r;
+  if (repeated > 0)
+    io::warn((dir / "reference.csv").string() + ": " + std::to_string(repeated) +
+             " row(s) repeat the timestamp_ns of the row before (the first " +
+             std::to_string(ref.t_ns[first_repeat]) +
+             "): expected one reference row per instant; the scores use the last of each");
   std::array<std::optional<std::size_t>, 4> q;
   const char* names[] = {"hand_qw", "hand_qx", "hand_qy", "hand_qz"};
   for (int i = 0; i < 4; ++i)

@@ -323,7 +323,8 @@ void collect_warning(const std::string& m) { g_warnings->push_back(m); }
 
 TEST(Batch, AReferenceWithUnknownColumnsOrNonUnitQuaternionsIsNamed) {
   // A misspelt column beside right ones drops only its metric, a hand quaternion of norm 2 is
-  // another rotation: scored as before, with a warning each (before: no word).
+  // another rotation, a repeated instant is scored once: scored as before, with a warning each
+  // (before: no word).
   const TempDir root("refwarn");
   write_rec(root / "odd", "flexion", "s01");
   {
@@ -332,6 +333,7 @@ TEST(Batch, AReferenceWithUnknownColumnsOrNonUnitQuaternionsIsNamed) {
                           "hand_qw", "hand_qx", "hand_qy", "hand_qz"});
     const double v[] = {1.0, 2.0, 3.0, 4.0, 2.0, 0.0, 0.0, 0.0};
     for (int i = 0; i < 400; ++i) w.write(1'000'000'000 + i * 5'000'000LL, v);
+    w.write(1'000'000'000 + 399 * 5'000'000LL, v);  // the last instant twice
     w.commit();
   }
   Pipeline p = fake_pipeline();
@@ -350,11 +352,14 @@ TEST(Batch, AReferenceWithUnknownColumnsOrNonUnitQuaternionsIsNamed) {
   io::set_warning_sink(&collect_warning);
   const Results r = run_batch(m, p, opt);
   io::set_warning_sink(nullptr);
-  ASSERT_EQ(warnings.size(), 2u) << ::testing::PrintToString(warnings);
+  ASSERT_EQ(warnings.size(), 3u) << ::testing::PrintToString(warnings);
   EXPECT_NE(warnings[0].find("1 column(s) not of SPEC §3 (index_pip_flex)"), std::string::npos)
       << warnings[0];
-  EXPECT_NE(warnings[1].find("not a unit quaternion in 400 of 400 rows"), std::string::npos)
+  EXPECT_NE(warnings[1].find("1 row(s) repeat the timestamp_ns of the row before"),
+            std::string::npos)
       << warnings[1];
+  EXPECT_NE(warnings[2].find("not a unit quaternion in 401 of 401 rows"), std::string::npos)
+      << warnings[2];
   EXPECT_NE(find_row(r, "s01", "odd", "index_tip_rms_norm_mm"), nullptr);
 }
 
