@@ -226,10 +226,10 @@ bool HandEstimator::faulty_accelerometer_(const ImuSample& s) {
   // docs/estimator.md "Faults": an accelerometer whose three axes hold one value for at least
   // kHeldNs while the chip's gyroscope turns it by more than kTurnRad about axes that move
   // gravity's direction (the rate's part perpendicular to the held reading, integrated), and one
-  // that reads no gravity (|a| < kNoGravity: off or disconnected; no hand motion keeps a chip in
-  // free fall). Their samples are dropped (the finger runs on gyroscopes and constraints; a
-  // finger or hand that has not started waits for an accelerometer); each fault is named once
-  // when it has lasted kHeldNs.
+  // that reads no gravity for kHeldNs (|a| < kNoGravity: off or disconnected; no hand motion
+  // keeps a chip in free fall that long). Their samples are dropped from then on (the finger runs
+  // on gyroscopes and constraints; a finger or hand that has not started waits for an
+  // accelerometer); each fault is named once, when it has lasted kHeldNs.
   constexpr std::int64_t kHeldNs = 250'000'000, kHeldStepNs = 100'000'000;
   constexpr double kTurnRad = 30.0 * kRadPerDeg, kNoGravity = 2.0;
   HandEstimatorState::HeldAcc& a = s_.held_acc[s.sensor];
@@ -277,7 +277,12 @@ bool HandEstimator::faulty_accelerometer_(const ImuSample& s) {
       fault_warn_(who() + " reads gravity again at " + std::to_string(s.t_ns) + " ns: used again");
     d = HandEstimatorState::NoGravity{};
   }
-  return a.stuck || no_gravity;
+  // A moment without gravity is real specific force (a fast downward swing): only a lasting one
+  // (named above), or one before the chip has ever shown gravity (no tilt to start from), drops
+  // the readings.
+  const std::uint32_t bit = 1u << s.sensor;
+  if (!no_gravity) s_.acc_gravity_seen |= bit;
+  return a.stuck || (no_gravity && (d.warned || !(s_.acc_gravity_seen & bit)));
 }
 
 bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {

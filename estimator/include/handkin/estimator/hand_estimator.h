@@ -169,6 +169,7 @@ struct HandEstimatorState {
     bool warned = false;
   };
   std::array<NoGravity, kNumSensors> no_gravity{};
+  std::uint32_t acc_gravity_seen = 0;  ///< bit per sensor: an accelerometer reading of >= 2 m/s²
   /// Per finger: not initialised since since_ns although its sensors deliver (warned once).
   struct Unpaired {
     bool waiting = false;
