@@ -205,15 +205,17 @@ void HandEstimator::unpaired_check_(int f, std::int64_t t) {
     w.since_ns = t;
   }
   if (w.warned || t - w.since_ns < kUnpairedNs) return;
-  std::string names;
   bool all_deliver = true;
   for (int k = 0; k < kFingerSensors; ++k) {
     const SensorId id = k == 0 ? kHandSensor : sensor_id(static_cast<Finger>(f), k - 1);
-    names += (names.empty() ? "" : ", ") + sensor_name(id);
     all_deliver = all_deliver && (s_.gyr_seen & (1u << id)) && !(s_.silent & (1u << id));
   }
   if (!all_deliver) return;  // a silent sensor is named by the silence warning
   w.warned = true;
+  std::string names;  // (only here: nothing is allocated per instant while the finger waits)
+  for (int k = 0; k < kFingerSensors; ++k)
+    names += (k == 0 ? "" : ", ") +
+             sensor_name(k == 0 ? kHandSensor : sensor_id(static_cast<Finger>(f), k - 1));
   fault_warn_("finger " + std::string(finger_name(static_cast<Finger>(f))) + " not estimated for " +
               seconds_text(t - w.since_ns) + " up to " + std::to_string(t) + " ns: its sensors (" +
               names +
