@@ -155,6 +155,7 @@ void HandEstimator::push(const ImuSample& s) {
     return;
   }
   if (s.sensor == kHandSensor && s.has_gyr && !s_.rate_checked) check_rate_(s.t_ns);
+  if (s.sensor == kHandSensor && s.has_gyr) hand_turn_(s);
   const bool drop_acc = faulty_accelerometer_(s);  // before the gyroscope's bookkeeping moves on
   const bool drop_gyr = stuck_gyroscope_(s);
   ImuSample in = s;
@@ -287,6 +288,26 @@ bool HandEstimator::faulty_accelerometer_(const ImuSample& s) {
   return a.stuck || (no_gravity && (d.warned || !(s_.acc_gravity_seen & bit)));
 }
 
+void HandEstimator::hand_turn_(const ImuSample& s) {
+  // A finger chip frozen whole (gyroscope and accelerometer holding one reading each, a chip at
+  // rest as far as it tells) is contradicted by the hand turning against it: the joints between
+  // them turn at least at | |w_hand| - |w_chip| |. That is integrated here, per finger sensor
+  // whose gyroscope holds, over the hand gyroscope's steps (not while the hand's own gyroscope
+  // is flagged stuck).
+  constexpr std::int64_t kHeldStepNs = 100'000'000;
+  const HandEstimatorState::HeldGyro& hand = s_.held[kHandSensor];
+  if (!hand.active || hand.stuck || s.t_ns <= hand.t_last_ns ||
+      s.t_ns - hand.t_last_ns > kHeldStepNs)
+    return;
+  const double dt = 1e-9 * static_cast<double>(s.t_ns - hand.t_last_ns);
+  const double w_hand = hand.value.norm();  // the rate over the step just ended
+  for (SensorId id = 0; id < kNumSensors; ++id) {
+    HandEstimatorState::HeldGyro& h = s_.held[id];
+    if (id == kHandSensor || !h.active || h.stuck || s.t_ns - h.t_last_ns > kHeldStepNs) continue;
+    h.hand_turned_rad += std::abs(w_hand - h.value.norm()) * dt;
+  }
+}
+
 bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
   // docs/estimator.md "Faults": a gyroscope whose three axes hold one value for at least
   // kHeldNs while the chip's accelerometer shows it turning otherwise (the direction of the
@@ -309,6 +330,21 @@ bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
     h.t_start_ns = s.t_ns;
   }
   if (s.has_gyr) h.t_last_ns = s.t_ns;
+  HandEstimatorState::HeldAcc& a = s_.held_acc[s.sensor];
+  if (s.has_gyr && !h.stuck && h.hand_turned_rad > kTurnRad && s.t_ns - h.t_start_ns >= kHeldNs &&
+      a.active && a.t_start_ns <= h.t_start_ns + kHeldStepNs &&
+      s.t_ns - a.t_last_ns <= kHeldStepNs) {
+    // Frozen whole: the accelerometer has held as long (its readings are dropped too).
+    h.stuck = true;
+    a.stuck = true;
+    fault_warn_("sensor " + sensor_name(s.sensor) + " gyroscope and accelerometer have held [" +
+                std::to_string(h.value.x()) + ", " + std::to_string(h.value.y()) + ", " +
+                std::to_string(h.value.z()) + "] rad/s and [" + std::to_string(a.value.x()) + ", " +
+                std::to_string(a.value.y()) + ", " + std::to_string(a.value.z()) + "] m/s2 since " +
+                std::to_string(h.t_start_ns) + " ns while the hand turned by " +
+                std::to_string(std::lround(h.hand_turned_rad * kDegPerRad)) +
+                " deg against it: a frozen chip; it counts as silent until it reads again");
+  }
   if (s.has_acc && h.active && !h.stuck) {
     const double n = s.acc_m_s2.norm();
     if (n > 5.0 && n < 15.0) {
@@ -584,7 +620,10 @@ void HandEstimator::emit_(std::int64_t t_ns) {
     fe.mag_rejected = d.mag_rejected_step;
     fe.gyr_clipped = d.clipped_step;
     fe.valid = ff->initialised();
-    if (!fe.valid) continue;
+    if (!fe.valid) {
+      s_.off_model[static_cast<int>(f)].active = false;
+      continue;
+    }
     const auto& q = ff->q_parent_child();
     const FingerPose<double> pose = forward_kinematics(model_.finger(f), q);
     for (int k = 0; k < 3; ++k) {
@@ -593,7 +632,51 @@ void HandEstimator::emit_(std::int64_t t_ns) {
       fe.angles_deg[k] = Vec3d(a.flex, a.abd, a.pro) * kDegPerRad;
     }
     fe.tip_mm = pose.tip_mm();
+    off_model_check_(static_cast<int>(f), fe.angles_deg, t_ns);
   }
+}
+
+void HandEstimator::off_model_check_(int f, const std::array<Vec3d, 3>& angles_deg,
+                                     std::int64_t t) {
+  // docs/estimator.md "Faults": the constraints hold these angles near 0 (within about 12 deg
+  // on every simulated protocol, coupled pronation included); a filter that reads one beyond
+  // kOffModelDeg for kOffModelNs has left the model and does not come back by itself soon (a
+  // finger 4x its gyroscope's rate for 3 s: 40-86 deg joint RMS for the next 10 s, valid on
+  // every row). It restarts, from the accelerometers at the next complete instant.
+  constexpr double kOffModelDeg = 35.0;
+  constexpr std::int64_t kOffModelNs = 1'000'000'000;
+  const bool thumb = static_cast<Finger>(f) == Finger::kThumb;
+  double worst = 0.0;
+  int worst_joint = 0;
+  for (int k = thumb ? 1 : 0; k < 3; ++k) {
+    const bool ip = k == 2 || (k == 1 && !thumb);
+    const double a = std::max(ip ? std::abs(angles_deg[k][1]) : 0.0, std::abs(angles_deg[k][2]));
+    if (a > worst) worst = a, worst_joint = k;
+  }
+  auto& o = s_.off_model[f];
+  if (worst <= kOffModelDeg) {
+    o.active = false;
+    return;
+  }
+  if (!o.active) {
+    o.active = true;
+    o.since_ns = t;
+  }
+  if (t - o.since_ns < kOffModelNs) return;
+  o.active = false;
+  fault_warn_(
+      "finger " + std::string(finger_name(static_cast<Finger>(f))) + ": joint " +
+      joint_name(static_cast<Finger>(f), worst_joint) + " has read more than " +
+      std::to_string(std::lround(kOffModelDeg)) + " deg of " +
+      (worst_joint == 0 || (thumb && worst_joint == 1) ? "pronation" : "abduction or pronation") +
+      " (" + std::to_string(std::lround(worst)) + " deg at " + std::to_string(t) + " ns) for " +
+      seconds_text(kOffModelNs) +
+      ", which the joint model allows only near 0: the filter has diverged (a sensor "
+      "fault, or a hand model that does not fit this glove); the finger restarts, its gyroscope "
+      "biases from the model's");
+  restart_finger_(f);
+  s_.finger_carry[f].pending = false;  // the biases may be what went wrong: the model's
+  ++s_.off_model_restarts;
 }
 
 bool HandEstimator::pop(HandEstimate* out) {

@@ -190,6 +190,32 @@ const Result& free_clean() {
 
 constexpr double kSilentFrom = 12.0, kSilentTo = 15.0;  // s
 
+enum Channel : unsigned { kGyr = 1, kAcc = 2, kMag = 4 };
+
+/// The samples with the given channels of sensor id holding one reading in [from_s, to_s) (a chip
+/// whose registers stop updating): that of `at_s`'s sample (by default the first in the window).
+std::vector<ImuSample> frozen(const sim::SimRecording& rec, SensorId id, unsigned channels,
+                              double from_s, double to_s, double at_s = -1.0) {
+  if (at_s < 0.0) at_s = from_s;
+  std::optional<Vec3d> g, a, m;
+  for (const ImuSample& s : rec.samples) {
+    if (s.sensor != id || t_s(rec, s.t_ns) < at_s) continue;
+    if (s.has_gyr && !g) g = s.gyr_rad_s;
+    if (s.has_acc && !a) a = s.acc_m_s2;
+    if (s.has_mag && !m) m = s.mag_ut;
+    if (g && a && (m || !(channels & kMag))) break;
+  }
+  std::vector<ImuSample> out = rec.samples;
+  for (ImuSample& s : out) {
+    const double t = t_s(rec, s.t_ns);
+    if (s.sensor != id || t < from_s || t >= to_s) continue;
+    if ((channels & kGyr) && s.has_gyr) s.gyr_rad_s = *g;
+    if ((channels & kAcc) && s.has_acc) s.acc_m_s2 = *a;
+    if ((channels & kMag) && s.has_mag && m) s.mag_ut = *m;
+  }
+  return out;
+}
+
 /// After every sensor is back at back_s (on the `free` recording): every finger valid again at
 /// once (re-initialised at the first complete instant) and, from 2 s after, every finger and the
 /// hand within a margin of the run without the fault.
@@ -218,15 +244,7 @@ TEST(Faults, AStuckGyroscopeIsNamedAndCountsAsSilentUntilItReadsAgain) {
   const auto& rec = free_rec();
   const Result& clean = free_clean();
   const SensorId id = sensor_id(Finger::kIndex, 1);
-  std::vector<ImuSample> samples = rec.samples;
-  std::optional<Vec3d> frozen;
-  for (ImuSample& s : samples) {
-    const double t = t_s(rec, s.t_ns);
-    if (s.sensor != id || !s.has_gyr || t < kSilentFrom || t >= kSilentTo) continue;
-    if (!frozen) frozen = s.gyr_rad_s;
-    s.gyr_rad_s = *frozen;
-  }
-  const Result r = run(rec, samples);
+  const Result r = run(rec, frozen(rec, id, kGyr, kSilentFrom, kSilentTo));
   for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
   EXPECT_TRUE(r.covariances_ok);
   ASSERT_EQ(r.rows.size(), clean.rows.size());
@@ -259,14 +277,8 @@ TEST(Faults, AStuckOrDeadAccelerometerIsNamedAndNotUsed) {
   const auto& rec = free_rec();
   const Result& clean = free_clean();
   const SensorId id = sensor_id(Finger::kIndex, 1);
-  std::vector<ImuSample> held = rec.samples, dead = rec.samples;
-  std::optional<Vec3d> frozen;
-  for (ImuSample& s : held) {
-    const double t = t_s(rec, s.t_ns);
-    if (s.sensor != id || !s.has_acc || t < kSilentFrom || t >= kSilentTo) continue;
-    if (!frozen) frozen = s.acc_m_s2;
-    s.acc_m_s2 = *frozen;
-  }
+  const std::vector<ImuSample> held = frozen(rec, id, kAcc, kSilentFrom, kSilentTo);
+  std::vector<ImuSample> dead = rec.samples;
   for (ImuSample& s : dead)
     if (s.sensor == kHandSensor && s.has_acc) s.acc_m_s2.setZero();
   const Result r = run(rec, held);
@@ -296,6 +308,70 @@ TEST(Faults, AStuckOrDeadAccelerometerIsNamedAndNotUsed) {
     for (const auto& f : row.fingers) valid += f.valid ? 1 : 0;
   }
   EXPECT_EQ(valid, 0);
+}
+
+TEST(Faults, AChipFrozenWholeIsNamedAndCountsAsSilentUntilItReadsAgain) {
+  // The index medial chip's gyroscope and accelerometer hold one reading each from 12 s to 15 s
+  // (its registers stop updating): once at readings it had at rest (0.2 s), which look like a
+  // chip at rest and contradict nothing on the chip itself, once at those of 12 s, while it
+  // turned. Undetected, the first left the finger 62 deg joint RMS off during the freeze and
+  // 52 deg after it (valid on every row; it never came back). Now the hand turning against the
+  // frozen chip names it within a second (0.55 s here; the finger is invalid 0.1 s later, the
+  // silence timeout) and until the chip reads again, then recovers as after a silence.
+  const auto& rec = free_rec();
+  const SensorId id = sensor_id(Finger::kIndex, 1);
+  for (const double at_s : {0.2, kSilentFrom}) {
+    SCOPED_TRACE(at_s);
+    const Result r = run(rec, frozen(rec, id, kGyr | kAcc, kSilentFrom, kSilentTo, at_s));
+    for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+    EXPECT_TRUE(r.covariances_ok);
+    ASSERT_EQ(r.rows.size(), free_clean().rows.size());
+    EXPECT_EQ(count_with(r.warnings, "sensor index_medial gyroscope and accelerometer have held"),
+              1)
+        << ::testing::PrintToString(r.warnings);
+    EXPECT_EQ(count_with(r.warnings, "sensor index_medial gyroscope reads again"), 1);
+    const Err during = finger_error(rec, r, Finger::kIndex, kSilentFrom, kSilentTo);
+    print_error(at_s < kSilentFrom ? "index, frozen at rest readings" : "index, frozen turning",
+                during);
+    EXPECT_LT(during.rows, 200);  // valid for less than 1 s of the freeze (131 rows here)
+    EXPECT_GT(during.invalid, 400);
+    expect_everything_recovers(rec, r, kSilentTo);
+  }
+}
+
+TEST(Faults, AFingerThatLeftTheJointModelIsNamedAndRestarts) {
+  // The index medial gyroscope reads 4x its rate from 12 s to 15 s (a chip whose range register
+  // was reset to +-500 deg/s while its counts are still read at +-2000): no hold, no silence,
+  // a plausible rate; no check of the chip alone sees it. The finger leaves the joint model
+  // (interphalangeal abduction and pronation of 40-100 deg). Without the check it stayed there,
+  // valid on every row: 65-86 deg joint RMS in the 8 s after the fault, 14 deg 10 s after. Now
+  // the finger is named and restarts; from 2 s after the fault it is near the run without it.
+  const auto& rec = free_rec();
+  const Result& clean = free_clean();
+  const SensorId id = sensor_id(Finger::kIndex, 1);
+  std::vector<ImuSample> v = rec.samples;
+  for (ImuSample& s : v) {
+    const double t = t_s(rec, s.t_ns);
+    if (s.sensor == id && s.has_gyr && t >= kSilentFrom && t < kSilentTo) s.gyr_rad_s *= 4.0;
+  }
+  const Result r = run(rec, v);
+  for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+  EXPECT_TRUE(r.covariances_ok);
+  ASSERT_EQ(r.rows.size(), clean.rows.size());
+  EXPECT_GE(count_with(r.warnings, "finger index: joint index_"), 1);
+  EXPECT_EQ(count_with(r.warnings, "the filter has diverged"),
+            count_with(r.warnings, "finger index: joint index_"));  // no other finger
+  EXPECT_EQ(count_with(clean.warnings, "the filter has diverged"), 0);
+  const Err late = finger_error(rec, r, Finger::kIndex, kSilentTo + 2.0, 30.0);
+  const Err late_clean = finger_error(rec, clean, Finger::kIndex, kSilentTo + 2.0, 30.0);
+  print_error("index, from 2 s after", late);
+  print_error("index, same window, no fault", late_clean);
+  EXPECT_LT(late.joint_rms_deg, late_clean.joint_rms_deg + 1.0);
+  EXPECT_LT(late.tip_rms_mm, late_clean.tip_rms_mm + 1.0);
+  for (Finger f : {Finger::kThumb, Finger::kMiddle, Finger::kRing, Finger::kLittle})
+    EXPECT_EQ(finger_error(rec, r, f, 0.0, 30.0).tip_rms_mm,
+              finger_error(rec, clean, f, 0.0, 30.0).tip_rms_mm)
+        << finger_name(f);
 }
 
 TEST(Faults, AFingerWhoseSensorsNeverShareAnInstantIsNamed) {

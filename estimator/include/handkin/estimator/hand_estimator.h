@@ -31,11 +31,14 @@
 // every filter restarts after it, so no step is ever integrated over more than the timeout (the
 // filters' own max_dt_s bounds the rest). Each silence, return and gap is named in one
 // io::warn message. The bookkeeping costs a few comparisons per instant.
-// A stuck gyroscope (its three axes holding one value for 1 s while the chip's accelerometer
+// A stuck gyroscope (its three axes holding one value for 0.25 s while the chip's accelerometer
 // shows it turning otherwise, by more than 30°) is named in a warning and its samples are dropped
 // until its reading changes: to the filters it is a silent sensor. An accelerometer holding one
 // value while the gyroscope turns the chip by more than 30°, or reading no gravity (|a| < 2
-// m/s²), is named and its readings are dropped.
+// m/s²) for 0.25 s, is named and its readings are dropped. A finger chip frozen whole (both
+// holding) while the hand turns against it by more than 30° is named and silent likewise. A
+// finger whose interphalangeal abduction or pronation, or MCP pronation, stays beyond 35° for
+// 1 s has left the joint model (a fault no check saw): named, and restarted.
 //
 // Outputs (SPEC §2, §5): q_H_segment per segment, joint angles (R_neutral^T R_parent_child as
 // Z-X-Y Cardan angles, degrees), fingertips by forward kinematics (model/kinematics.h, mm in H),
@@ -148,6 +151,9 @@ struct HandEstimatorState {
     bool have_a0 = false;        ///< an accelerometer reading near g since t_start_ns
     Vec3d a0 = Vec3d::Zero();
     std::int64_t t_a0_ns = 0;
+    /// For a finger sensor: how far the hand turned against it since t_start_ns, at least (the
+    /// integral of | |w_hand| - |value| |, the rate of the joints between them).
+    double hand_turned_rad = 0.0;
     bool stuck = false;  ///< flagged: its gyroscope samples are dropped until the value changes
   };
   std::array<HeldGyro, kNumSensors> held{};
@@ -177,6 +183,14 @@ struct HandEstimatorState {
     bool warned = false;
   };
   std::array<Unpaired, kNumFingers> unpaired{};
+  /// Per finger: a constrained joint angle far from the joint model since since_ns (a filter
+  /// that has left the model; see HandEstimator::off_model_check_).
+  struct OffModel {
+    bool active = false;
+    std::int64_t since_ns = 0;
+  };
+  std::array<OffModel, kNumFingers> off_model{};
+  std::int64_t off_model_restarts = 0;  ///< fingers restarted because they left the joint model
   /// The hand gyroscope's rate over its first samples (timestamps in the wrong unit).
   int rate_count = 0;
   std::int64_t rate_first_ns = 0;
@@ -214,6 +228,8 @@ class HandEstimator {
   const HandFilter& hand_filter() const { return hand_; }
   /// Fault counters: finger and hand filter restarts, gaps of all sensors (since the start).
   std::int64_t finger_restarts() const { return s_.finger_restarts; }
+  /// Of those, the restarts of fingers that had left the joint model (off_model_check_).
+  std::int64_t off_model_restarts() const { return s_.off_model_restarts; }
   std::int64_t hand_restarts() const { return s_.hand_restarts; }
   std::int64_t gaps() const { return s_.gaps; }
 
@@ -223,8 +239,11 @@ class HandEstimator {
   /// filters whose sensors were silent longer than the timeout.
   void check_silence_(std::int64_t t);
   void fault_warn_(const std::string& message);
+  /// A hand gyroscope sample: how far the hand turned against each finger chip that holds its
+  /// gyroscope reading (frozen-chip detection).
+  void hand_turn_(const ImuSample& s);
   /// Stuck-gyroscope bookkeeping of a pushed sample; true when its gyroscope reading is to be
-  /// dropped (the chip is flagged stuck).
+  /// dropped (the chip is flagged stuck, or frozen whole).
   bool stuck_gyroscope_(const ImuSample& s);
   /// Stuck or dead accelerometer bookkeeping of a pushed sample; true when its accelerometer
   /// reading is to be dropped.
@@ -232,6 +251,11 @@ class HandEstimator {
   /// After finger f stepped at t: a finger that stays uninitialised although its sensors deliver
   /// is named once.
   void unpaired_check_(int f, std::int64_t t);
+  /// After finger f's estimate at t: a finger whose interphalangeal abduction or pronation, or
+  /// MCP pronation, stays far beyond what the joint constraints allow has diverged (a sensor
+  /// fault the checks above did not see, or a model that does not fit): named, and the finger
+  /// restarts from its accelerometers, with the model's gyroscope biases.
+  void off_model_check_(int f, const std::array<Vec3d, 3>& angles_deg, std::int64_t t);
   /// The hand gyroscope's sample at t, until its rate has been checked once.
   void check_rate_(std::int64_t t);
   void restart_finger_(int f);
