@@ -302,17 +302,58 @@ std::optional<HeldRun> turned_while_acc_held(const RawChannel& acc, const RawCha
   return worst;
 }
 
+/// The held stretches of a finger chip's gyroscope `gyr` of at least `min_s` over which its
+/// accelerometer `acc` holds one value too (a chip frozen whole, which contradicts nothing on
+/// itself) while the chips next to it in the chain (`next`: the hand or the previous segment,
+/// and the next segment) turn against it by more than `max_rad` in all: the joint between two
+/// chips turns at least at | |w_a| - |w_b| |, integrated over the neighbour's gyroscope steps.
+/// Returns the worst.
+std::optional<HeldRun> frozen_while_next_turn(const RawChannel& gyr, const RawChannel& acc,
+                                              const std::vector<const RawChannel*>& next,
+                                              double min_s, double max_rad) {
+  std::optional<HeldRun> worst;
+  for (std::size_t i = 0; i < gyr.v.size();) {
+    std::size_t j = i + 1;
+    while (j < gyr.v.size() && gyr.v[j] == gyr.v[i] && gyr.t_s[j] - gyr.t_s[j - 1] <= kHeldStepS)
+      ++j;
+    const double t0 = gyr.t_s[i], t1 = gyr.t_s[j - 1];
+    if (t1 - t0 >= min_s) {
+      auto a = static_cast<std::size_t>(std::lower_bound(acc.t_s.begin(), acc.t_s.end(), t0) -
+                                        acc.t_s.begin());
+      const std::size_t a0 = a;
+      bool held = a < acc.v.size() && acc.t_s[a] <= t1;
+      for (; held && a < acc.v.size() && acc.t_s[a] <= t1; ++a)
+        held = acc.v[a] == acc.v[a0] && (a == a0 || acc.t_s[a] - acc.t_s[a - 1] <= kHeldStepS);
+      double turned = 0.0;
+      const double w = gyr.v[i].norm();
+      for (const RawChannel* n : next) {
+        if (!held) break;
+        auto k = static_cast<std::size_t>(std::lower_bound(n->t_s.begin(), n->t_s.end(), t0) -
+                                          n->t_s.begin());
+        for (; k + 1 < n->v.size() && n->t_s[k + 1] <= t1; ++k) {
+          const double dt = n->t_s[k + 1] - n->t_s[k];
+          if (dt <= kHeldStepS) turned += std::abs(n->v[k].norm() - w) * dt;
+        }
+      }
+      if (turned > max_rad && (!worst || turned > worst->disagreement_rad))
+        worst = HeldRun{i, j, turned};
+    }
+    i = j;
+  }
+  return worst;
+}
+
 /// Sensors that cannot be live (docs/calibration.md, "Faulty sensors"): a gyroscope whose three
 /// axes hold one value for at least kHeldS while the chip's own accelerometer shows it turning
 /// otherwise, by more than kTurnRad (contradicted_run); a magnetometer that holds one value while
 /// the chip turns so; an accelerometer whose median reading is below kDeadAccM_s2 (no gravity:
 /// the chip is off or disconnected). A chip at rest, or one turning at a constant rate, agrees
-/// with its held readings (a noise-free simulation holds them) and flags nothing; a chip frozen
-/// whole is not told from one at rest (its segment then shows no motion, and the verdicts say
-/// "not excited"). A faulty gyroscope or accelerometer leaves the sensor out of the recording,
-/// with a warning that names it (its finger is then one IMU short and not fitted); a stuck
-/// magnetometer loses only the magnetometer. The hand IMU is needed by every finger: a faulty one
-/// is an input error.
+/// with its held readings (a noise-free simulation holds them) and flags nothing; a finger chip
+/// frozen whole (gyroscope and accelerometer held together, at readings of rest) is told by the
+/// chips next to it turning against it (frozen_while_next_turn). A faulty gyroscope or
+/// accelerometer leaves the sensor out of the recording, with a warning that names it (its finger
+/// is then one IMU short and not fitted); a stuck magnetometer loses only the magnetometer. The
+/// hand IMU is needed by every finger: a faulty one is an input error.
 void drop_faulty_sensors(CalibRecording& rec) {
   constexpr double kHeldS = 0.25, kDeadAccM_s2 = 2.0, kTurnRad = 30.0 * kRadPerDeg;
   constexpr std::size_t kMinSamples = 100;
@@ -325,6 +366,15 @@ void drop_faulty_sensors(CalibRecording& rec) {
        << " s into the recording while its accelerometer shows the chip turning otherwise (by "
        << std::lround(run.disagreement_rad * kDegPerRad) << " deg)";
     return os.str();
+  };
+  // The gyroscopes of the chips next to finger sensor s in its chain (as they are now: a faulty
+  // one before s is left out already).
+  auto next_gyroscopes = [&rec](SensorId s) {
+    const int k = sensor_segment_index(s);
+    const Finger f = sensor_finger(s);
+    std::vector<const RawChannel*> out{&rec.raw[k == 0 ? kHandSensor : sensor_id(f, k - 1)].gyr};
+    if (k < 2) out.push_back(&rec.raw[sensor_id(f, k + 1)].gyr);
+    return out;
   };
   for (SensorId s = 0; s < kNumSensors; ++s) {
     RawSensor& r = rec.raw[s];
@@ -339,6 +389,17 @@ void drop_faulty_sensors(CalibRecording& rec) {
          << seconds(r.acc.t_s[arun->begin])
          << " s into the recording while its gyroscope turns the chip by "
          << std::lround(arun->disagreement_rad * kDegPerRad) << " deg";
+      fault = os.str();
+    } else if (const auto frun = s == kHandSensor
+                                     ? std::nullopt
+                                     : frozen_while_next_turn(r.gyr, r.acc, next_gyroscopes(s),
+                                                              kHeldS, kTurnRad)) {
+      std::ostringstream os;
+      os << "gyroscope and accelerometer hold one value each for "
+         << seconds(r.gyr.t_s[frun->end - 1] - r.gyr.t_s[frun->begin]) << " s from "
+         << seconds(r.gyr.t_s[frun->begin])
+         << " s into the recording while the chips next to it (or the hand) turn against it by "
+         << std::lround(frun->disagreement_rad * kDegPerRad) << " deg";
       fault = os.str();
     } else if (r.acc.v.size() >= kMinSamples && median_norm(r.acc) < kDeadAccM_s2) {
       std::ostringstream os;

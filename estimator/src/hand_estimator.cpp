@@ -155,7 +155,7 @@ void HandEstimator::push(const ImuSample& s) {
     return;
   }
   if (s.sensor == kHandSensor && s.has_gyr && !s_.rate_checked) check_rate_(s.t_ns);
-  if (s.sensor == kHandSensor && s.has_gyr) hand_turn_(s);
+  if (s.has_gyr) neighbours_turn_(s);
   const bool drop_acc = faulty_accelerometer_(s);  // before the gyroscope's bookkeeping moves on
   const bool drop_gyr = stuck_gyroscope_(s);
   ImuSample in = s;
@@ -288,24 +288,31 @@ bool HandEstimator::faulty_accelerometer_(const ImuSample& s) {
   return a.stuck || (no_gravity && (d.warned || !(s_.acc_gravity_seen & bit)));
 }
 
-void HandEstimator::hand_turn_(const ImuSample& s) {
+void HandEstimator::neighbours_turn_(const ImuSample& s) {
   // A finger chip frozen whole (gyroscope and accelerometer holding one reading each, a chip at
-  // rest as far as it tells) is contradicted by the hand turning against it: the joints between
-  // them turn at least at | |w_hand| - |w_chip| |. That is integrated here, per finger sensor
-  // whose gyroscope holds, over the hand gyroscope's steps (not while the hand's own gyroscope
-  // is flagged stuck).
+  // rest as far as it tells) is contradicted by the chips next to it in the chain (the hand for
+  // a finger's first segment) turning against it: the joint between two chips turns at least at
+  // | |w_a| - |w_b| |. Over each gyroscope step of sensor s (not while s is flagged stuck), that
+  // is added to the neighbours whose gyroscope holds.
   constexpr std::int64_t kHeldStepNs = 100'000'000;
-  const HandEstimatorState::HeldGyro& hand = s_.held[kHandSensor];
-  if (!hand.active || hand.stuck || s.t_ns <= hand.t_last_ns ||
-      s.t_ns - hand.t_last_ns > kHeldStepNs)
+  const HandEstimatorState::HeldGyro& me = s_.held[s.sensor];
+  if (!me.active || me.stuck || s.t_ns <= me.t_last_ns || s.t_ns - me.t_last_ns > kHeldStepNs)
     return;
-  const double dt = 1e-9 * static_cast<double>(s.t_ns - hand.t_last_ns);
-  const double w_hand = hand.value.norm();  // the rate over the step just ended
-  for (SensorId id = 0; id < kNumSensors; ++id) {
+  const double dt = 1e-9 * static_cast<double>(s.t_ns - me.t_last_ns);
+  const double w = me.value.norm();  // the rate over the step just ended
+  auto add = [&](SensorId id) {
     HandEstimatorState::HeldGyro& h = s_.held[id];
-    if (id == kHandSensor || !h.active || h.stuck || s.t_ns - h.t_last_ns > kHeldStepNs) continue;
-    h.hand_turned_rad += std::abs(w_hand - h.value.norm()) * dt;
+    if (!h.active || h.stuck || s.t_ns - h.t_last_ns > kHeldStepNs) return;
+    h.turned_against_rad += std::abs(w - h.value.norm()) * dt;
+  };
+  if (s.sensor == kHandSensor) {
+    for (Finger f : kAllFingers) add(sensor_id(f, 0));
+    return;
   }
+  const Finger f = sensor_finger(s.sensor);
+  const int k = sensor_segment_index(s.sensor);
+  if (k > 0) add(sensor_id(f, k - 1));
+  if (k < 2) add(sensor_id(f, k + 1));
 }
 
 bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
@@ -331,8 +338,8 @@ bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
   }
   if (s.has_gyr) h.t_last_ns = s.t_ns;
   HandEstimatorState::HeldAcc& a = s_.held_acc[s.sensor];
-  if (s.has_gyr && !h.stuck && h.hand_turned_rad > kTurnRad && s.t_ns - h.t_start_ns >= kHeldNs &&
-      a.active && a.t_start_ns <= h.t_start_ns + kHeldStepNs &&
+  if (s.has_gyr && !h.stuck && s.sensor != kHandSensor && h.turned_against_rad > kTurnRad &&
+      s.t_ns - h.t_start_ns >= kHeldNs && a.active && a.t_start_ns <= h.t_start_ns + kHeldStepNs &&
       s.t_ns - a.t_last_ns <= kHeldStepNs) {
     // Frozen whole: the accelerometer has held as long (its readings are dropped too).
     h.stuck = true;
@@ -341,8 +348,9 @@ bool HandEstimator::stuck_gyroscope_(const ImuSample& s) {
                 std::to_string(h.value.x()) + ", " + std::to_string(h.value.y()) + ", " +
                 std::to_string(h.value.z()) + "] rad/s and [" + std::to_string(a.value.x()) + ", " +
                 std::to_string(a.value.y()) + ", " + std::to_string(a.value.z()) + "] m/s2 since " +
-                std::to_string(h.t_start_ns) + " ns while the hand turned by " +
-                std::to_string(std::lround(h.hand_turned_rad * kDegPerRad)) +
+                std::to_string(h.t_start_ns) +
+                " ns while the chips next to it (or the hand) turned by " +
+                std::to_string(std::lround(h.turned_against_rad * kDegPerRad)) +
                 " deg against it: a frozen chip; it counts as silent until it reads again");
   }
   if (s.has_acc && h.active && !h.stuck) {

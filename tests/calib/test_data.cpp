@@ -270,6 +270,50 @@ sim::SimRecording seed3_calibration(unsigned fingers) {
   return sim::simulate(so);
 }
 
+TEST(FaultySensors, AChipFrozenWholeIsLeftOutWhenTheChipsNextToItTurn) {
+  // The index medial chip's gyroscope and accelerometer hold the readings they had at rest at
+  // 0.5 s (its registers stop updating): nothing on the chip contradicts them. Frozen from 10 s
+  // to 13 s (the flex phase: the hand still on the table, the index proximal and distal turning)
+  // it is left out and named; before, the fit turned its segment frame 179 deg and called it
+  // "identified, sd 0.44 deg". Frozen from 1 s to 4 s, in the flat pose, where it is at rest
+  // anyway, nothing is said.
+  const sim::SimRecording r = seed3_calibration(0b00110);
+  const SensorId id = sensor_id(Finger::kIndex, 1);
+  auto frozen = [&](std::int64_t from_ns, std::int64_t to_ns) {
+    std::optional<Vec3d> g, a;
+    for (const ImuSample& s : r.samples)
+      if (s.sensor == id && s.t_ns - r.samples.front().t_ns >= 500'000'000) {
+        if (s.has_gyr && !g) g = s.gyr_rad_s;
+        if (s.has_acc && !a) a = s.acc_m_s2;
+        if (g && a) break;
+      }
+    std::vector<ImuSample> out = r.samples;
+    for (ImuSample& s : out) {
+      const std::int64_t dt = s.t_ns - r.samples.front().t_ns;
+      if (s.sensor != id || dt < from_ns || dt >= to_ns) continue;
+      if (s.has_gyr) s.gyr_rad_s = *g;
+      if (s.has_acc) s.acc_m_s2 = *a;
+    }
+    return out;
+  };
+  std::vector<std::string> warnings;
+  const CalibRecording rec =
+      recording_warning(r, frozen(10'000'000'000, 13'000'000'000), &warnings);
+  for (const std::string& w : warnings) std::printf("%s\n", w.c_str());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("'index_medial': gyroscope and accelerometer hold one value each "
+                             "for 3 s from 10 s"),
+            std::string::npos)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("left out of the fit"), std::string::npos);
+  EXPECT_FALSE(rec.has_sensor(id));
+  warnings.clear();
+  const CalibRecording at_rest =
+      recording_warning(r, frozen(1'000'000'000, 4'000'000'000), &warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  EXPECT_TRUE(at_rest.has_sensor(id));
+}
+
 TEST(FaultySensors, AStuckGyroscopeOrADeadAccelerometerIsLeftOutAndNamed) {
   // A calibration of the index and middle fingers. The index medial gyroscope freezes at 20 s
   // (an I2C read that keeps returning the last value), the middle distal accelerometer reads

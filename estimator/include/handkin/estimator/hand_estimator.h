@@ -36,7 +36,8 @@
 // until its reading changes: to the filters it is a silent sensor. An accelerometer holding one
 // value while the gyroscope turns the chip by more than 30°, or reading no gravity (|a| < 2
 // m/s²) for 0.25 s, is named and its readings are dropped. A finger chip frozen whole (both
-// holding) while the hand turns against it by more than 30° is named and silent likewise. A
+// holding) while the chips next to it (or the hand) turn against it by more than 30° is named
+// and silent likewise. A
 // finger whose interphalangeal abduction or pronation, or MCP pronation, stays beyond 35° for
 // 1 s has left the joint model (a fault no check saw): named, and restarted.
 //
@@ -151,9 +152,10 @@ struct HandEstimatorState {
     bool have_a0 = false;        ///< an accelerometer reading near g since t_start_ns
     Vec3d a0 = Vec3d::Zero();
     std::int64_t t_a0_ns = 0;
-    /// For a finger sensor: how far the hand turned against it since t_start_ns, at least (the
-    /// integral of | |w_hand| - |value| |, the rate of the joints between them).
-    double hand_turned_rad = 0.0;
+    /// For a finger sensor: how far the chips next to it in the chain (the hand for a first
+    /// segment) turned against it since t_start_ns, at least (the integral of | |w_next| -
+    /// |value| |, a lower bound of the rate of the joint between them), summed over them.
+    double turned_against_rad = 0.0;
     bool stuck = false;  ///< flagged: its gyroscope samples are dropped until the value changes
   };
   std::array<HeldGyro, kNumSensors> held{};
@@ -239,9 +241,9 @@ class HandEstimator {
   /// filters whose sensors were silent longer than the timeout.
   void check_silence_(std::int64_t t);
   void fault_warn_(const std::string& message);
-  /// A hand gyroscope sample: how far the hand turned against each finger chip that holds its
-  /// gyroscope reading (frozen-chip detection).
-  void hand_turn_(const ImuSample& s);
+  /// A gyroscope sample: how far its chip turned against the chips next to it in the chain that
+  /// hold their gyroscope reading (frozen-chip detection).
+  void neighbours_turn_(const ImuSample& s);
   /// Stuck-gyroscope bookkeeping of a pushed sample; true when its gyroscope reading is to be
   /// dropped (the chip is flagged stuck, or frozen whole).
   bool stuck_gyroscope_(const ImuSample& s);
