@@ -644,6 +644,36 @@ void HandEstimator::emit_(std::int64_t t_ns) {
   }
 }
 
+void HandEstimator::misfit_check_(int f, double mean_sq_deg2, std::int64_t t) {
+  // docs/estimator.md "Faults": over blocks of kBlockNs of the finger's valid rows, the RMS of
+  // the angles the joint model holds near 0 (interphalangeal abduction and pronation, MCP
+  // pronation). On every simulated protocol it is at most 4.4 deg per 10 s block (truth.yaml or
+  // a fitted model as the model); the index and middle medial sensors swapped gave 12.4 and
+  // 12.6 deg (15 deg joint RMS off, no other sign). Above kMisfitDeg: said once per finger.
+  constexpr std::int64_t kBlockNs = 10'000'000'000;
+  constexpr double kMisfitDeg = 8.0;
+  auto& o = s_.off_model[f];
+  if (o.misfit_warned) return;
+  if (o.rows == 0) o.block_start_ns = t;
+  o.sum_sq_deg2 += mean_sq_deg2;
+  ++o.rows;
+  if (t - o.block_start_ns < kBlockNs) return;
+  const double rms = std::sqrt(o.sum_sq_deg2 / static_cast<double>(o.rows));
+  o.sum_sq_deg2 = 0.0;
+  o.rows = 0;
+  if (rms <= kMisfitDeg) return;
+  o.misfit_warned = true;
+  io::warn("finger " + std::string(finger_name(static_cast<Finger>(f))) +
+           ": the angles the joint model holds near 0 (interphalangeal abduction and pronation, "
+           "MCP pronation) read " +
+           std::to_string(std::lround(10.0 * rms) / 10) + "." +
+           std::to_string(std::lround(10.0 * rms) % 10) + " deg RMS over the " +
+           seconds_text(t - o.block_start_ns) + " up to " + std::to_string(t) +
+           " ns, where a glove and model that fit read below about 5 deg: expected its sensors "
+           "on the segments the model names (swapped sensors?) and this subject's model; said "
+           "once for this finger");
+}
+
 void HandEstimator::off_model_check_(int f, const std::array<Vec3d, 3>& angles_deg,
                                      std::int64_t t) {
   // docs/estimator.md "Faults": the constraints hold these angles near 0 (within about 12 deg
@@ -654,14 +684,18 @@ void HandEstimator::off_model_check_(int f, const std::array<Vec3d, 3>& angles_d
   constexpr double kOffModelDeg = 35.0;
   constexpr std::int64_t kOffModelNs = 1'000'000'000;
   const bool thumb = static_cast<Finger>(f) == Finger::kThumb;
-  double worst = 0.0;
-  int worst_joint = 0;
+  double worst = 0.0, sum_sq = 0.0;
+  int worst_joint = 0, n = 0;
   for (int k = thumb ? 1 : 0; k < 3; ++k) {
     const bool ip = k == 2 || (k == 1 && !thumb);
     const double a = std::max(ip ? std::abs(angles_deg[k][1]) : 0.0, std::abs(angles_deg[k][2]));
     if (a > worst) worst = a, worst_joint = k;
+    sum_sq +=
+        angles_deg[k][2] * angles_deg[k][2] + (ip ? angles_deg[k][1] * angles_deg[k][1] : 0.0);
+    n += ip ? 2 : 1;
   }
   auto& o = s_.off_model[f];
+  misfit_check_(f, sum_sq / n, t);
   if (worst <= kOffModelDeg) {
     o.active = false;
     return;

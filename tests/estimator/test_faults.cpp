@@ -374,6 +374,27 @@ TEST(Faults, AFingerThatLeftTheJointModelIsNamedAndRestarts) {
         << finger_name(f);
 }
 
+TEST(Faults, SwappedSensorsAreNamedOncePerFinger) {
+  // The index and middle medial sensors swapped (their cables, or their names in the glove's
+  // configuration), the whole recording: each finger's medial readings come from the other
+  // finger's chip. The neighbouring fingers move alike, so nothing diverges and no chip is
+  // faulty; before, 15 deg joint RMS off on both fingers without a word. The angles the joint
+  // model holds near 0 then read 12-13 deg RMS (at most 4.4 deg per 10 s on every simulated
+  // protocol): each finger is named once; the others are not. (On seed 4 the same swap reads
+  // 6.5-6.9 deg, below the 8 deg threshold, and is not named: docs/estimator.md.)
+  const sim::SimRecording rec = simulate("free", 30.0, 2);
+  const SensorId a = sensor_id(Finger::kIndex, 1), b = sensor_id(Finger::kMiddle, 1);
+  std::vector<ImuSample> v = rec.samples;
+  for (ImuSample& s : v) s.sensor = s.sensor == a ? b : (s.sensor == b ? a : s.sensor);
+  const Result r = run(rec, v);
+  for (const std::string& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+  EXPECT_EQ(count_with(r.warnings, "finger index: the angles the joint model holds near 0"), 1);
+  EXPECT_EQ(count_with(r.warnings, "finger middle: the angles the joint model holds near 0"), 1);
+  EXPECT_EQ(count_with(r.warnings, "the angles the joint model holds near 0"), 2);
+  EXPECT_EQ(count_with(run(rec, rec.samples).warnings, "the angles the joint model holds near 0"),
+            0);
+}
+
 TEST(Faults, AFingerWhoseSensorsNeverShareAnInstantIsNamed) {
   // The index medial rows 1 us later than the others': every sensor delivers, but the index's
   // four never at one instant, so the index is not estimated. Before, that was without a word

@@ -190,6 +190,11 @@ struct HandEstimatorState {
   struct OffModel {
     bool active = false;
     std::int64_t since_ns = 0;
+    /// The constrained angles' mean square over the valid rows since block_start_ns (deg²).
+    double sum_sq_deg2 = 0.0;
+    std::int64_t rows = 0;
+    std::int64_t block_start_ns = 0;
+    bool misfit_warned = false;  ///< the block RMS warning, once per finger
   };
   std::array<OffModel, kNumFingers> off_model{};
   std::int64_t off_model_restarts = 0;  ///< fingers restarted because they left the joint model
@@ -256,8 +261,11 @@ class HandEstimator {
   /// After finger f's estimate at t: a finger whose interphalangeal abduction or pronation, or
   /// MCP pronation, stays far beyond what the joint constraints allow has diverged (a sensor
   /// fault the checks above did not see, or a model that does not fit): named, and the finger
-  /// restarts from its accelerometers, with the model's gyroscope biases.
+  /// restarts from its accelerometers, with the model's gyroscope biases. Over blocks of 10 s,
+  /// the same angles' RMS far above a working glove's names a glove or model that does not fit
+  /// (swapped sensors, another subject's model), once per finger.
   void off_model_check_(int f, const std::array<Vec3d, 3>& angles_deg, std::int64_t t);
+  void misfit_check_(int f, double mean_sq_deg2, std::int64_t t);
   /// The hand gyroscope's sample at t, until its rate has been checked once.
   void check_rate_(std::int64_t t);
   void restart_finger_(int f);
