@@ -214,6 +214,32 @@ struct HeldRun {
   double disagreement_rad = 0.0;  ///< largest angle between the accelerometer and the prediction
 };
 
+/// The stretches of `ch` whose three axes hold one value for at least `min_s` (a step over
+/// kHeldStepS ends a stretch: a reading that repeats across a gap is not held through it), each
+/// scored by `score(t0, t1, begin)`: the one of the largest score above `max_rad`, if any.
+template <class Score>
+std::optional<HeldRun> worst_held_run(const RawChannel& ch, double min_s, double max_rad,
+                                      Score score) {
+  std::optional<HeldRun> worst;
+  for (std::size_t i = 0; i < ch.v.size();) {
+    std::size_t j = i + 1;
+    while (j < ch.v.size() && ch.v[j] == ch.v[i] && ch.t_s[j] - ch.t_s[j - 1] <= kHeldStepS) ++j;
+    const double t0 = ch.t_s[i], t1 = ch.t_s[j - 1];
+    if (t1 - t0 >= min_s) {
+      const double d = score(t0, t1, i);
+      if (d > max_rad && (!worst || d > worst->disagreement_rad)) worst = HeldRun{i, j, d};
+    }
+    i = j;
+  }
+  return worst;
+}
+
+/// The first sample of `ch` at or after t.
+std::size_t first_at(const RawChannel& ch, double t) {
+  return static_cast<std::size_t>(std::lower_bound(ch.t_s.begin(), ch.t_s.end(), t) -
+                                  ch.t_s.begin());
+}
+
 /// The held stretches of `ch` of at least `min_s` during which the accelerometer's direction
 /// departs from what the stretch predicts by more than `max_rad`: for a gyroscope, the
 /// direction at the stretch's first usable reading turned by the held rate (a(t) = R(t)ᵀ a(t0),
@@ -222,37 +248,26 @@ struct HeldRun {
 /// m/s²: the chip at rest or moving slowly). Returns the worst such stretch, if any.
 std::optional<HeldRun> contradicted_run(const RawChannel& ch, const RawChannel& acc, bool rate,
                                         double min_s, double max_rad) {
-  std::optional<HeldRun> worst;
-  for (std::size_t i = 0; i < ch.v.size();) {
-    std::size_t j = i + 1;
-    // (A gap ends a stretch: a reading that repeats across it is not held through it.)
-    while (j < ch.v.size() && ch.v[j] == ch.v[i] && ch.t_s[j] - ch.t_s[j - 1] <= kHeldStepS) ++j;
-    const double t0 = ch.t_s[i], t1 = ch.t_s[j - 1];
-    if (t1 - t0 >= min_s) {
-      const Vec3d w = rate ? ch.v[i] : Vec3d::Zero();
-      std::optional<Vec3d> a0;
-      double ta0 = 0.0, dis = 0.0;
-      for (auto k = static_cast<std::size_t>(std::lower_bound(acc.t_s.begin(), acc.t_s.end(), t0) -
-                                             acc.t_s.begin());
-           k < acc.v.size() && acc.t_s[k] <= t1; ++k) {
-        const double n = acc.v[k].norm();
-        if (n < 5.0 || n > 15.0) continue;
-        if (!a0) {
-          a0 = acc.v[k] / n;
-          ta0 = acc.t_s[k];
-          continue;
-        }
-        const Vec3d turn = w * (acc.t_s[k] - ta0);
-        const Mat3d R = turn.norm() > 0.0 ? Mat3d(Eigen::AngleAxisd(turn.norm(), turn.normalized()))
-                                          : Mat3d::Identity();
-        const Vec3d pred = R.transpose() * *a0;
-        dis = std::max(dis, std::acos(std::clamp(pred.dot(acc.v[k] / n), -1.0, 1.0)));
+  return worst_held_run(ch, min_s, max_rad, [&](double t0, double t1, std::size_t i) {
+    const Vec3d w = rate ? ch.v[i] : Vec3d::Zero();
+    std::optional<Vec3d> a0;
+    double ta0 = 0.0, dis = 0.0;
+    for (std::size_t k = first_at(acc, t0); k < acc.v.size() && acc.t_s[k] <= t1; ++k) {
+      const double n = acc.v[k].norm();
+      if (n < 5.0 || n > 15.0) continue;
+      if (!a0) {
+        a0 = acc.v[k] / n;
+        ta0 = acc.t_s[k];
+        continue;
       }
-      if (dis > max_rad && (!worst || dis > worst->disagreement_rad)) worst = HeldRun{i, j, dis};
+      const Vec3d turn = w * (acc.t_s[k] - ta0);
+      const Mat3d R = turn.norm() > 0.0 ? Mat3d(Eigen::AngleAxisd(turn.norm(), turn.normalized()))
+                                        : Mat3d::Identity();
+      const Vec3d pred = R.transpose() * *a0;
+      dis = std::max(dis, std::acos(std::clamp(pred.dot(acc.v[k] / n), -1.0, 1.0)));
     }
-    i = j;
-  }
-  return worst;
+    return dis;
+  });
 }
 
 /// The scale/misalignment matrices of two chip calibrations are the same, sensor by sensor (the
@@ -280,26 +295,15 @@ bool same_chip_matrices(const std::map<SensorId, ImuIntrinsics>& a,
 /// rate's part perpendicular to the held reading, integrated over the stretch). Returns the worst.
 std::optional<HeldRun> turned_while_acc_held(const RawChannel& acc, const RawChannel& gyr,
                                              double min_s, double max_rad) {
-  std::optional<HeldRun> worst;
-  for (std::size_t i = 0; i < acc.v.size();) {
-    std::size_t j = i + 1;
-    while (j < acc.v.size() && acc.v[j] == acc.v[i] && acc.t_s[j] - acc.t_s[j - 1] <= kHeldStepS)
-      ++j;
-    const double t0 = acc.t_s[i], t1 = acc.t_s[j - 1];
+  return worst_held_run(acc, min_s, max_rad, [&](double t0, double t1, std::size_t i) {
     const double n = acc.v[i].norm();
-    if (t1 - t0 >= min_s && n > 0.0) {
-      const Vec3d u = acc.v[i] / n;
-      double turned = 0.0;
-      auto k = static_cast<std::size_t>(std::lower_bound(gyr.t_s.begin(), gyr.t_s.end(), t0) -
-                                        gyr.t_s.begin());
-      for (; k + 1 < gyr.v.size() && gyr.t_s[k + 1] <= t1; ++k)
-        turned += gyr.v[k].cross(u).norm() * (gyr.t_s[k + 1] - gyr.t_s[k]);
-      if (turned > max_rad && (!worst || turned > worst->disagreement_rad))
-        worst = HeldRun{i, j, turned};
-    }
-    i = j;
-  }
-  return worst;
+    if (!(n > 0.0)) return 0.0;
+    const Vec3d u = acc.v[i] / n;
+    double turned = 0.0;
+    for (std::size_t k = first_at(gyr, t0); k + 1 < gyr.v.size() && gyr.t_s[k + 1] <= t1; ++k)
+      turned += gyr.v[k].cross(u).norm() * (gyr.t_s[k + 1] - gyr.t_s[k]);
+    return turned;
+  });
 }
 
 /// The held stretches of a finger chip's gyroscope `gyr` of at least `min_s` over which its
@@ -311,36 +315,20 @@ std::optional<HeldRun> turned_while_acc_held(const RawChannel& acc, const RawCha
 std::optional<HeldRun> frozen_while_next_turn(const RawChannel& gyr, const RawChannel& acc,
                                               const std::vector<const RawChannel*>& next,
                                               double min_s, double max_rad) {
-  std::optional<HeldRun> worst;
-  for (std::size_t i = 0; i < gyr.v.size();) {
-    std::size_t j = i + 1;
-    while (j < gyr.v.size() && gyr.v[j] == gyr.v[i] && gyr.t_s[j] - gyr.t_s[j - 1] <= kHeldStepS)
-      ++j;
-    const double t0 = gyr.t_s[i], t1 = gyr.t_s[j - 1];
-    if (t1 - t0 >= min_s) {
-      auto a = static_cast<std::size_t>(std::lower_bound(acc.t_s.begin(), acc.t_s.end(), t0) -
-                                        acc.t_s.begin());
-      const std::size_t a0 = a;
-      bool held = a < acc.v.size() && acc.t_s[a] <= t1;
-      for (; held && a < acc.v.size() && acc.t_s[a] <= t1; ++a)
-        held = acc.v[a] == acc.v[a0] && (a == a0 || acc.t_s[a] - acc.t_s[a - 1] <= kHeldStepS);
-      double turned = 0.0;
-      const double w = gyr.v[i].norm();
-      for (const RawChannel* n : next) {
-        if (!held) break;
-        auto k = static_cast<std::size_t>(std::lower_bound(n->t_s.begin(), n->t_s.end(), t0) -
-                                          n->t_s.begin());
-        for (; k + 1 < n->v.size() && n->t_s[k + 1] <= t1; ++k) {
-          const double dt = n->t_s[k + 1] - n->t_s[k];
-          if (dt <= kHeldStepS) turned += std::abs(n->v[k].norm() - w) * dt;
-        }
+  return worst_held_run(gyr, min_s, max_rad, [&](double t0, double t1, std::size_t i) {
+    const std::size_t a0 = first_at(acc, t0);
+    if (a0 >= acc.v.size() || acc.t_s[a0] > t1) return 0.0;
+    for (std::size_t a = a0 + 1; a < acc.v.size() && acc.t_s[a] <= t1; ++a)
+      if (acc.v[a] != acc.v[a0] || acc.t_s[a] - acc.t_s[a - 1] > kHeldStepS) return 0.0;
+    double turned = 0.0;
+    const double w = gyr.v[i].norm();
+    for (const RawChannel* n : next)
+      for (std::size_t k = first_at(*n, t0); k + 1 < n->v.size() && n->t_s[k + 1] <= t1; ++k) {
+        const double dt = n->t_s[k + 1] - n->t_s[k];
+        if (dt <= kHeldStepS) turned += std::abs(n->v[k].norm() - w) * dt;
       }
-      if (turned > max_rad && (!worst || turned > worst->disagreement_rad))
-        worst = HeldRun{i, j, turned};
-    }
-    i = j;
-  }
-  return worst;
+    return turned;
+  });
 }
 
 /// Sensors that cannot be live (docs/calibration.md, "Faulty sensors"): a gyroscope whose three
