@@ -663,12 +663,13 @@ void HandEstimator::misfit_check_(int f, double mean_sq_deg2, std::int64_t t) {
   o.rows = 0;
   if (rms <= kMisfitDeg) return;
   o.misfit_warned = true;
+  char rms_text[32];
+  std::snprintf(rms_text, sizeof rms_text, "%.1f", rms);
   io::warn("finger " + std::string(finger_name(static_cast<Finger>(f))) +
            ": the angles the joint model holds near 0 (interphalangeal abduction and pronation, "
            "MCP pronation) read " +
-           std::to_string(std::lround(10.0 * rms) / 10) + "." +
-           std::to_string(std::lround(10.0 * rms) % 10) + " deg RMS over the " +
-           seconds_text(t - o.block_start_ns) + " up to " + std::to_string(t) +
+           rms_text + " deg RMS over the " + seconds_text(t - o.block_start_ns) + " up to " +
+           std::to_string(t) +
            " ns, where a glove and model that fit read below about 5 deg: expected its sensors "
            "on the segments the model names (swapped sensors?) and this subject's model; said "
            "once for this finger");

@@ -37,9 +37,9 @@
 // value while the gyroscope turns the chip by more than 30°, or reading no gravity (|a| < 2
 // m/s²) for 0.25 s, is named and its readings are dropped. A finger chip frozen whole (both
 // holding) while the chips next to it (or the hand) turn against it by more than 30° is named
-// and silent likewise. A
-// finger whose interphalangeal abduction or pronation, or MCP pronation, stays beyond 35° for
-// 1 s has left the joint model (a fault no check saw): named, and restarted.
+// and silent likewise. A finger whose interphalangeal abduction or pronation, or MCP pronation,
+// stays beyond 35° for 1 s has left the joint model (a fault no check saw): named, and
+// restarted; the same angles over 8° RMS in 10 s name a glove or model that does not fit.
 //
 // Outputs (SPEC §2, §5): q_H_segment per segment, joint angles (R_neutral^T R_parent_child as
 // Z-X-Y Cardan angles, degrees), fingertips by forward kinematics (model/kinematics.h, mm in H),
