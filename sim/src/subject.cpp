@@ -26,6 +26,34 @@ Quatd flat_G_H() {
   return Quatd(R);
 }
 
+/// Where the ball joint of the ideal model best stands in for the true joint J, as the shift d
+/// from the nominal centre c in N's frame (docs/simulator.md, "What truth.yaml says").
+Vec3d functional_centre_shift(const TrueJoint& J, bool two_dof) {
+  // Least squares over the joint's range: the ball joint at c + N d moves the child's origin by
+  // N (I - R) d where the true joint moves it by N s (scenario.h), R = R(f, phi) R(a, alpha) Ry(.).
+  // A hinge leaves d free along its axis; the small ridge then picks the point nearest c.
+  Mat3d AtA = Mat3d::Zero();
+  Vec3d Atb = Vec3d::Zero();
+  const int n_abd = two_dof ? 9 : 1;
+  const double flex_max = (two_dof ? 60.0 : 90.0) * kRadPerDeg, abd_max = 20.0 * kRadPerDeg;
+  for (int i = 0; i < 13; ++i)
+    for (int j = 0; j < n_abd; ++j) {
+      const double phi = flex_max * i / 12.0;
+      const double alpha = two_dof ? abd_max * (2.0 * j / (n_abd - 1) - 1.0) : 0.0;
+      const Quatd Rf(Eigen::AngleAxisd(phi, J.flex_axis));
+      const Quatd Ra(Eigen::AngleAxisd(alpha, J.abd_axis));
+      const Quatd Rp(
+          Eigen::AngleAxisd(J.pro_per_flex * phi + J.pro_per_abd * alpha, Vec3d::UnitY()));
+      const Mat3d A = Mat3d::Identity() - (Rf * Ra * Rp).toRotationMatrix();
+      const Vec3d s =
+          J.flex_point_mm + Rf * (J.abd_point_mm - Ra * J.abd_point_mm - J.flex_point_mm);
+      AtA += A.transpose() * A;
+      Atb += A.transpose() * s;
+    }
+  AtA += 1e-9 * AtA.trace() * Mat3d::Identity();
+  return AtA.ldlt().solve(Atb);
+}
+
 }  // namespace
 
 TrueHand draw_subject(std::uint64_t seed, Side side, bool ideal_joints, bool tissue_motion,
@@ -103,6 +131,27 @@ TrueHand draw_subject(std::uint64_t seed, Side side, bool ideal_joints, bool tis
     hand.tissue[kHandSensor].off_per_flex_prox_mm = hand_tissue_off;
   }
   hand.heading_rad = g.uniform(-kPi, kPi);
+
+  // H's y points at the middle MCP centre (SPEC §2), and the centre truth.yaml gives is the
+  // functional one (truth_model). The nominal centre was drawn on H's y; turn H about its x
+  // (dorsal, so the flat pose stays flat) until y points at the functional centre instead. This
+  // only relabels H: every point and rotation given in H turns with it, the physical hand stays.
+  {
+    const int mi = static_cast<int>(Finger::kMiddle);
+    const TrueJoint& J = hand.joints[mi][0];
+    const Vec3d c = m.fingers[mi]->root_centre_mm + J.q_neutral * functional_centre_shift(J, true);
+    const Quatd q_Hnew_H(Eigen::AngleAxisd(-std::atan2(c.z(), c.y()), Vec3d::UnitX()));
+    m.hand_q_seg_imu = (q_Hnew_H * m.hand_q_seg_imu).normalized();
+    hand.tissue[kHandSensor].off_per_flex_prox_mm =
+        q_Hnew_H * hand.tissue[kHandSensor].off_per_flex_prox_mm;
+    for (Finger f : kAllFingers) {
+      const int fi = static_cast<int>(f);
+      FingerModel& fm = *m.fingers[fi];
+      fm.root_centre_mm = q_Hnew_H * fm.root_centre_mm;
+      fm.joints[0].q_neutral = (q_Hnew_H * fm.joints[0].q_neutral).normalized();
+      hand.joints[fi][0].q_neutral = (q_Hnew_H * hand.joints[fi][0].q_neutral).normalized();
+    }
+  }
   hand.model = m;
   return hand;
 }
@@ -179,45 +228,6 @@ Vec3d true_tip_H_mm(const TrueHand& hand, Finger f, const ChannelValues& ch) {
   return s.fingers[static_cast<int>(f)].p_H_origin_mm[3];
 }
 
-namespace {
-
-/// Where the ball joint of the ideal model best stands in for the true joint J, as the shift d
-/// from the nominal centre c in N's frame (docs/simulator.md, "What truth.yaml says").
-/// `held`, when not zero, is a unit direction (N's frame) along which d stays 0: the middle
-/// MCP's centre defines H's y (SPEC §2), so it may not leave H's xy plane.
-Vec3d functional_centre_shift(const TrueJoint& J, bool two_dof, const Vec3d& held) {
-  // Least squares over the joint's range: the ball joint at c + N d moves the child's origin by
-  // N (I - R) d where the true joint moves it by N s (scenario.h), R = R(f, phi) R(a, alpha) Ry(.).
-  // A hinge leaves d free along its axis; the small ridge then picks the point nearest c.
-  Mat3d AtA = Mat3d::Zero();
-  Vec3d Atb = Vec3d::Zero();
-  const int n_abd = two_dof ? 9 : 1;
-  const double flex_max = (two_dof ? 60.0 : 90.0) * kRadPerDeg, abd_max = 20.0 * kRadPerDeg;
-  for (int i = 0; i < 13; ++i)
-    for (int j = 0; j < n_abd; ++j) {
-      const double phi = flex_max * i / 12.0;
-      const double alpha = two_dof ? abd_max * (2.0 * j / (n_abd - 1) - 1.0) : 0.0;
-      const Quatd Rf(Eigen::AngleAxisd(phi, J.flex_axis));
-      const Quatd Ra(Eigen::AngleAxisd(alpha, J.abd_axis));
-      const Quatd Rp(
-          Eigen::AngleAxisd(J.pro_per_flex * phi + J.pro_per_abd * alpha, Vec3d::UnitY()));
-      const Mat3d A = Mat3d::Identity() - (Rf * Ra * Rp).toRotationMatrix();
-      const Vec3d s =
-          J.flex_point_mm + Rf * (J.abd_point_mm - Ra * J.abd_point_mm - J.flex_point_mm);
-      AtA += A.transpose() * A;
-      Atb += A.transpose() * s;
-    }
-  AtA += 1e-9 * AtA.trace() * Mat3d::Identity();
-  if (held.isZero()) return AtA.ldlt().solve(Atb);
-  Eigen::Matrix<double, 3, 2> B;  // d = B u with u free, B orthonormal to `held`
-  B.col(0) = held.unitOrthogonal();
-  B.col(1) = held.cross(B.col(0));
-  const Eigen::Vector2d u = (B.transpose() * AtA * B).ldlt().solve(B.transpose() * Atb);
-  return B * u;
-}
-
-}  // namespace
-
 HandModel truth_model(const TrueHand& hand, unsigned fingers) {
   HandModel m = hand.model;
   for (Finger f : kAllFingers) {
@@ -229,13 +239,11 @@ HandModel truth_model(const TrueHand& hand, unsigned fingers) {
     FingerModel& fm = *m.fingers[fi];
     for (int k = 0; k < kSegmentsPerFinger; ++k) {
       const TrueJoint& J = hand.joints[fi][k];
-      const bool defines_H = f == Finger::kMiddle && k == 0;
-      const Vec3d held =
-          defines_H ? Vec3d(J.q_neutral.conjugate() * Vec3d::UnitZ()) : Vec3d::Zero();
-      const Vec3d d = functional_centre_shift(J, k == 0, held);
+      const Vec3d d = functional_centre_shift(J, k == 0);
       Vec3d& centre = k == 0 ? fm.root_centre_mm : fm.segments[k - 1].next_centre_mm;
       centre += J.q_neutral * d;
-      if (defines_H) centre.z() = 0.0;  // the rounding of N d's z
+      // draw_subject turned H so that its y points at this centre: z is 0 but for rounding.
+      if (f == Finger::kMiddle && k == 0) centre.z() = 0.0;
       fm.segments[k].next_centre_mm -= d;
       fm.segments[k].p_seg_imu_mm -= d;
     }

@@ -244,6 +244,46 @@ TEST(SimPhysics, TruthCentresMoveNoPointOfTheFlatPose) {
   }
 }
 
+TEST(SimPhysics, HsYPointsAtTheMiddleMcpsFunctionalCentre) {
+  // SPEC §2: H's y points from the hand IMU toward the middle MCP centre, and the centre truth.yaml
+  // gives is the functional one, the ball joint that best reproduces the true joint's motion. So
+  // that centre, fitted here by least squares from the motion itself (hand_state over the
+  // functional grid, 0-60° flexion by ±20° abduction), must lie in H's xy plane, where
+  // truth.yaml puts it. Before H was turned to it, it lay up to 0.65 mm off the plane (seeds
+  // 1-5), and a fit on ideal sensors found H turned by up to 0.8° about x against truth.yaml's.
+  const int mi = static_cast<int>(Finger::kMiddle);
+  double off_plane = 0.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const TrueHand h = draw_subject(seed, Side::kLeft, false, true);
+    const HandModel truth = truth_model(h, 0x1f);
+    const Vec3d c = h.model.finger(Finger::kMiddle).root_centre_mm;  // nominal centre, in H
+    const Quatd N = h.joints[mi][0].q_neutral;
+    // The child's origin moves by N s; a ball joint at c + N d moves it by N (I - R) d.
+    Mat3d AtA = Mat3d::Zero();
+    Vec3d Atb = Vec3d::Zero();
+    for (int i = 0; i <= 12; ++i)
+      for (int j = 0; j <= 8; ++j) {
+        ChannelValues ch{};
+        ch[flex_channel(Finger::kMiddle, 0)] = 60.0 * kRadPerDeg * i / 12.0;
+        ch[abd_channel(Finger::kMiddle, 0)] = 20.0 * kRadPerDeg * (j / 4.0 - 1.0);
+        const HandState s = hand_state(h, 1u << mi, ch, false);
+        const Mat3d R = (N.conjugate() * s.fingers[mi].q_H_seg[0]).toRotationMatrix();
+        const Vec3d sv = N.conjugate() * (s.fingers[mi].p_H_origin_mm[0] - c);
+        const Mat3d A = Mat3d::Identity() - R;
+        AtA += A.transpose() * A;
+        Atb += A.transpose() * sv;
+      }
+    const Vec3d centre = c + N * AtA.ldlt().solve(Atb);
+    EXPECT_LT(std::abs(centre.z()), 1e-6) << "mm, seed " << seed;
+    EXPECT_LT((centre - truth.finger(Finger::kMiddle).root_centre_mm).norm(), 1e-6)
+        << "mm, seed " << seed;
+    off_plane = std::max(off_plane, std::abs((N * AtA.ldlt().solve(Atb)).z()));
+  }
+  // The nominal centre, drawn on H's y before H was turned, is now off the plane by the shift.
+  std::cout << "nominal middle MCP centre off H's xy plane: up to " << off_plane << " mm\n";
+  EXPECT_GT(off_plane, 0.3);
+}
+
 TEST(SimPhysics, ReferenceJointAnglesFollowSpecDefinition) {
   const SimRecording r = simulate(noise_free("free", 5.0));
   for (std::size_t k = 0; k < r.reference.t_ns.size(); k += 37)
