@@ -17,6 +17,11 @@ root centre and p_seg_imu shift per axis like the rotations (the middle MCP's z 
 defines H's y, SPEC §2). Draws are seeded by subject and draw number: the same command gives
 the same table.
 
+One more row asks what the calibration gives from ideal sensors: the subject's calibration is
+simulated again with `--no-noise` (no sensor errors and no soft-tissue motion; the subject, its
+mounting and its joints the same), `handkin fit` fits it, and truth.yaml's intrinsics replace the
+fitted ones (an ideal chip has none to fit, the subject's glove has them).
+
 Usage: python3 bench/eval/target_budget.py STUDY_DIR [--draws 2] [--scales 1,0.5,0.25]
        [--out DIR] [--handkin build/apps/handkin] [--jobs N]
 Prints a Markdown table (mean over subjects and draws, mm) and writes DIR/target_budget.csv.
@@ -98,6 +103,38 @@ def perturbed(truth, groups, scale, rng):
     return m
 
 
+def ideal_fit(handkin, truth, calibration_dir, out):
+    """The model `handkin fit` makes from the subject's calibration simulated with ideal sensors,
+    with truth.yaml's intrinsics; None (and a warning) where the recording does not say how it
+    was simulated."""
+    meta = yaml.safe_load(open(os.path.join(calibration_dir, "recording.yaml")))
+    words = str(meta.get("description", "")).split()
+    if "--seed" not in words:
+        print(f"target_budget: {calibration_dir}: no simulator seed; no ideal fit",
+              file=sys.stderr)
+        return None
+    seed = words[words.index("--seed") + 1]
+    rec = os.path.join(out, "calibration")
+    os.makedirs(out, exist_ok=True)
+    subprocess.run([handkin, "simulate", "--protocol", "calibration", "--seed", seed, "--side",
+                    str(meta.get("side", "left")), "--no-noise", "--out", rec],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    fitted = os.path.join(out, "fit.yaml")
+    subprocess.run([handkin, "fit", "--out", fitted, rec], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    m = yaml.safe_load(open(fitted))
+    for key in ("intrinsics", "imu_noise"):
+        m.pop(key, None)
+        if key in truth:
+            m[key] = truth[key]
+    m.pop("uncertainty", None)
+    m.pop("fit", None)
+    p = os.path.join(out, "model.yaml")
+    with open(p, "w") as fh:
+        yaml.safe_dump(m, fh, default_flow_style=None, sort_keys=False)
+    return p
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("study")
@@ -116,6 +153,7 @@ def main():
     rows = [("truth.yaml", [], 0.0)]
     rows += [(f"{LABELS[g]} alone", [g], 1.0) for g in TARGETS]
     rows += [(f"all at {s:g} x the targets", list(TARGETS), s) for s in scales]
+    rows += [("fit from an ideal-sensor calibration (true intrinsics)", None, 0.0)]
     entries = []
     for si, s in enumerate(subjects):
         truth_path = os.path.join(rec_root, s, "calibration", "truth.yaml")
@@ -126,6 +164,13 @@ def main():
             continue
         truth = yaml.safe_load(open(truth_path))
         for ri, (label, groups, scale) in enumerate(rows):
+            if groups is None:
+                p = ideal_fit(a.handkin, truth, os.path.join(rec_root, s, "calibration"),
+                              os.path.join(out, "ideal", s))
+                if p:
+                    entries.append({"name": f"{s}-r{ri}-d0", "subject": s, "method": "model",
+                                    "model": p, "recordings": recs})
+                continue
             for d in range(a.draws if groups else 1):
                 rng = random.Random(1000 * (si + 1) + d)
                 name = f"{s}-r{ri}-d{d}"
@@ -162,8 +207,8 @@ def main():
             n = len(vals.get((ri, "flexion", "index"), []))
             w.writerow([label] + [f"{v:.2f}" for v in mean] + [n])
             print(f"| {label} | " + " | ".join(f"{v:.2f}" for v in mean) + " |")
-    print(f"(mean over {len(subjects)} subjects x {a.draws} draws, fingertip RMS norm in mm; "
-          f"{out}/target_budget.csv)")
+    print(f"(mean over {len(subjects)} subjects x {a.draws} draws, one per subject for truth.yaml "
+          f"and the ideal fit; fingertip RMS norm in mm; {out}/target_budget.csv)")
 
 
 if __name__ == "__main__":
