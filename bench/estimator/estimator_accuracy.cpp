@@ -2,11 +2,12 @@
 // recording's truth.yaml (this isolates the estimator from the calibration); the metrics are
 // eval's (score_trial, SPEC §8) on the estimates and the simulated reference, in memory.
 //
-//   estimator_accuracy [--seeds N] [--first-seed S] [--protocols a,b,...]
+//   estimator_accuracy [--seeds N | --seeds A-B] [--first-seed S] [--protocols a,b,...]
 //                      [--variant normal|magfree|disturb] [--duration-s S] [--config FILE]
 //                      [--detail] [--phases] [--dump DIR] [--ideal-joints] [--no-noise]
 //                      [--trace-bias] [--uncalibrated-chips]
 //
+// --seeds A-B runs seeds A..B (the same as --seeds B-A+1 --first-seed A).
 // --uncalibrated-chips drops the chips' scale/misalignment matrices from the truth model (a
 // glove whose chips were not calibrated on the bench, like a model `handkin fit` writes); the
 // biases, hard and soft iron stay.
@@ -25,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -42,6 +44,27 @@
 using namespace handkin;
 
 namespace {
+
+/// The whole of `s` as an integer >= lo, or a message and exit 2 (a "6-10" or "5x" is not 6 or 5).
+int parse_int(const char* flag, const std::string& s, int lo) {
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || v < lo || v > 1000000) {
+    std::fprintf(stderr, "%s: found '%s', expected an integer >= %d\n", flag, s.c_str(), lo);
+    std::exit(2);
+  }
+  return static_cast<int>(v);
+}
+
+double parse_positive(const char* flag, const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !(v > 0.0) || !std::isfinite(v)) {
+    std::fprintf(stderr, "%s: found '%s', expected a positive number\n", flag, s.c_str());
+    std::exit(2);
+  }
+  return v;
+}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -149,16 +172,31 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--seeds")
-      seeds = std::stoi(next());
-    else if (a == "--first-seed")
-      first_seed = std::stoi(next());
+    if (a == "--seeds") {
+      const std::string v = next();
+      const auto dash = v.find('-');
+      if (dash != std::string::npos && dash > 0) {  // A-B
+        char *e1 = nullptr, *e2 = nullptr;
+        const long a0 = std::strtol(v.c_str(), &e1, 10);
+        const long b0 = e1 == v.c_str() + dash ? std::strtol(e1 + 1, &e2, 10) : -1;
+        if (e2 == nullptr || e2 == e1 + 1 || *e2 != '\0' || a0 < 0 || b0 < a0 || b0 > 1000000) {
+          std::fprintf(stderr, "--seeds: found '%s', expected N >= 1 or A-B with 0 <= A <= B\n",
+                       v.c_str());
+          return 2;
+        }
+        first_seed = static_cast<int>(a0);
+        seeds = static_cast<int>(b0 - a0 + 1);
+      } else {
+        seeds = parse_int("--seeds", v, 1);
+      }
+    } else if (a == "--first-seed")
+      first_seed = parse_int("--first-seed", next(), 0);
     else if (a == "--protocols")
       protocols = split(next());
     else if (a == "--variant")
       variant = next();
     else if (a == "--duration-s")
-      duration_s = std::stod(next());
+      duration_s = parse_positive("--duration-s", next());
     else if (a == "--config")
       config = next();
     else if (a == "--ideal-joints")
