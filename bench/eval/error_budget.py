@@ -20,6 +20,8 @@ import sys
 
 import yaml
 
+from eval_models import run_eval, write_model
+
 GROUPS = {
     "nothing (fitted model)": [],
     "q_neutral": ["neutral"],
@@ -87,28 +89,20 @@ def main():
         tru = yaml.safe_load(open(truth))
         for gi, (label, groups) in enumerate(GROUPS.items()):
             p = os.path.join(out, "models", f"{s}-g{gi}.yaml")
-            with open(p, "w") as fh:
-                yaml.safe_dump(with_truth(fit, tru, groups), fh, default_flow_style=None,
-                               sort_keys=False)
+            write_model(p, with_truth(fit, tru, groups))
             recs = [os.path.join(rec_root, s, r) for r in ("flexion", "pinch")
                     if os.path.isdir(os.path.join(rec_root, s, r))]
             entries.append({"name": f"{s}-g{gi}", "subject": s, "method": "model", "model": p,
                             "recordings": recs})
     if not entries:
         sys.exit("error_budget: no fitted models found")
-    manifest = os.path.join(out, "manifest.yaml")
-    with open(manifest, "w") as fh:
-        yaml.safe_dump({"format": "handkin-eval/1", "entries": entries}, fh, sort_keys=False)
-    subprocess.run([a.handkin, "eval", "--manifest", manifest, "--out", os.path.join(out, "eval"),
-                    "--no-report", "--progress", "none", "--jobs", a.jobs], check=False)
     vals = {}
-    with open(os.path.join(out, "eval", "results.csv")) as fh:
-        for r in csv.DictReader(fh):
-            gi = int(r["entry"].rsplit("-g", 1)[1])
-            if r["protocol"] == "flexion" and r["metric"].endswith("_tip_rms_norm_mm"):
-                vals.setdefault((gi, r["metric"].split("_")[0]), []).append(float(r["value"]))
-            elif r["protocol"] == "pinch" and r["metric"] == "pinch_contact_rms_mm":
-                vals.setdefault((gi, "pinch"), []).append(float(r["value"]))
+    for r in run_eval(a.handkin, entries, out, a.jobs):
+        gi = int(r["entry"].rsplit("-g", 1)[1])
+        if r["protocol"] == "flexion" and r["metric"].endswith("_tip_rms_norm_mm"):
+            vals.setdefault((gi, r["metric"].split("_")[0]), []).append(float(r["value"]))
+        elif r["protocol"] == "pinch" and r["metric"] == "pinch_contact_rms_mm":
+            vals.setdefault((gi, "pinch"), []).append(float(r["value"]))
     cols = FINGERS + ["pinch"]
     with open(os.path.join(out, "budget.csv"), "w", newline="") as fh:
         w = csv.writer(fh)

@@ -37,6 +37,8 @@ import sys
 
 import yaml
 
+from eval_models import run_eval, write_model
+
 FINGERS = ["thumb", "index", "middle", "ring", "little"]
 # Issue targets (median): rotations in degrees, lengths and positions in mm.
 TARGETS = {"hand": 1.0, "qseg": 1.0, "length": 1.0, "tip": 2.0, "centres": 2.0, "pimu": 2.0}
@@ -130,8 +132,7 @@ def ideal_fit(handkin, truth, calibration_dir, out):
     m.pop("uncertainty", None)
     m.pop("fit", None)
     p = os.path.join(out, "model.yaml")
-    with open(p, "w") as fh:
-        yaml.safe_dump(m, fh, default_flow_style=None, sort_keys=False)
+    write_model(p, m)
     return p
 
 
@@ -175,25 +176,17 @@ def main():
                 rng = random.Random(1000 * (si + 1) + d)
                 name = f"{s}-r{ri}-d{d}"
                 p = os.path.join(out, "models", f"{name}.yaml")
-                with open(p, "w") as fh:
-                    yaml.safe_dump(perturbed(truth, groups, scale, rng), fh,
-                                   default_flow_style=None, sort_keys=False)
+                write_model(p, perturbed(truth, groups, scale, rng))
                 entries.append({"name": name, "subject": s, "method": "model", "model": p,
                                 "recordings": recs})
     if not entries:
         sys.exit("target_budget: no subjects with truth.yaml found")
-    manifest = os.path.join(out, "manifest.yaml")
-    with open(manifest, "w") as fh:
-        yaml.safe_dump({"format": "handkin-eval/1", "entries": entries}, fh, sort_keys=False)
-    subprocess.run([a.handkin, "eval", "--manifest", manifest, "--out", os.path.join(out, "eval"),
-                    "--no-report", "--progress", "none", "--jobs", a.jobs], check=False)
     vals = {}
-    with open(os.path.join(out, "eval", "results.csv")) as fh:
-        for r in csv.DictReader(fh):
-            ri = int(r["entry"].rsplit("-r", 1)[1].split("-d")[0])
-            if r["metric"].endswith("_tip_rms_norm_mm"):
-                key = (ri, r["protocol"], r["metric"].split("_")[0])
-                vals.setdefault(key, []).append(float(r["value"]))
+    for r in run_eval(a.handkin, entries, out, a.jobs):
+        ri = int(r["entry"].rsplit("-r", 1)[1].split("-d")[0])
+        if r["metric"].endswith("_tip_rms_norm_mm"):
+            key = (ri, r["protocol"], r["metric"].split("_")[0])
+            vals.setdefault(key, []).append(float(r["value"]))
     cols = [("flexion", f) for f in FINGERS] + [("circles", "index")]
     with open(os.path.join(out, "target_budget.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
