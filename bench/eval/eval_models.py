@@ -3,6 +3,7 @@ entries and read back its results."""
 import csv
 import os
 import subprocess
+import sys
 
 import yaml
 
@@ -18,7 +19,11 @@ def run_eval(handkin, entries, out, jobs):
     manifest = os.path.join(out, "manifest.yaml")
     with open(manifest, "w") as fh:
         yaml.safe_dump({"format": "handkin-eval/1", "entries": entries}, fh, sort_keys=False)
-    subprocess.run([handkin, "eval", "--manifest", manifest, "--out", os.path.join(out, "eval"),
-                    "--no-report", "--progress", "none", "--jobs", jobs], check=False)
-    with open(os.path.join(out, "eval", "results.csv")) as fh:
+    r = subprocess.run([handkin, "eval", "--manifest", manifest, "--out",
+                        os.path.join(out, "eval"), "--no-report", "--progress", "none", "--jobs",
+                        jobs], check=False)
+    results = os.path.join(out, "eval", "results.csv")
+    if not os.path.exists(results):
+        sys.exit(f"{handkin} eval --manifest {manifest} wrote no {results} (exit {r.returncode})")
+    with open(results) as fh:
         return list(csv.DictReader(fh))

@@ -118,12 +118,15 @@ def ideal_fit(handkin, truth, calibration_dir, out):
     seed = words[words.index("--seed") + 1]
     rec = os.path.join(out, "calibration")
     os.makedirs(out, exist_ok=True)
-    subprocess.run([handkin, "simulate", "--protocol", "calibration", "--seed", seed, "--side",
-                    str(meta.get("side", "left")), "--no-noise", "--out", rec],
-                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     fitted = os.path.join(out, "fit.yaml")
-    subprocess.run([handkin, "fit", "--out", fitted, rec], check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for cmd in ([handkin, "simulate", "--protocol", "calibration", "--seed", seed, "--side",
+                 str(meta.get("side", "left")), "--no-noise", "--out", rec],
+                [handkin, "fit", "--out", fitted, rec]):
+        r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if r.returncode != 0:
+            print(f"target_budget: {' '.join(cmd)} failed ({r.returncode}): "
+                  f"{r.stderr.strip()}; no ideal fit", file=sys.stderr)
+            return None
     m = yaml.safe_load(open(fitted))
     for key in ("intrinsics", "imu_noise"):
         m.pop(key, None)
