@@ -45,12 +45,16 @@ using namespace handkin;
 
 namespace {
 
-/// The whole of `s` as an integer >= lo, or a message and exit 2 (a "6-10" or "5x" is not 6 or 5).
-int parse_int(const char* flag, const std::string& s, int lo) {
+/// The whole of `s` as an integer >= lo, or a message and exit 2: a "6-10" or "5x" is not 6 or 5.
+/// `value`, when given, is the A-B argument `s` is a part of, and the message names it.
+int parse_int(const char* flag, const std::string& s, int lo, const std::string& value = {}) {
   char* end = nullptr;
   const long v = std::strtol(s.c_str(), &end, 10);
   if (s.empty() || *end != '\0' || v < lo || v > 1000000) {
-    std::fprintf(stderr, "%s: found '%s', expected an integer >= %d\n", flag, s.c_str(), lo);
+    if (value.empty())
+      std::fprintf(stderr, "%s: found '%s', expected an integer >= %d\n", flag, s.c_str(), lo);
+    else
+      std::fprintf(stderr, "%s: found '%s', expected A-B with 0 <= A <= B\n", flag, value.c_str());
     std::exit(2);
   }
   return static_cast<int>(v);
@@ -176,16 +180,8 @@ int main(int argc, char** argv) {
       const std::string v = next();
       const auto dash = v.find('-');
       if (dash != std::string::npos && dash > 0) {  // A-B
-        char *e1 = nullptr, *e2 = nullptr;
-        const long a0 = std::strtol(v.c_str(), &e1, 10);
-        const long b0 = e1 == v.c_str() + dash ? std::strtol(e1 + 1, &e2, 10) : -1;
-        if (e2 == nullptr || e2 == e1 + 1 || *e2 != '\0' || a0 < 0 || b0 < a0 || b0 > 1000000) {
-          std::fprintf(stderr, "--seeds: found '%s', expected N >= 1 or A-B with 0 <= A <= B\n",
-                       v.c_str());
-          return 2;
-        }
-        first_seed = static_cast<int>(a0);
-        seeds = static_cast<int>(b0 - a0 + 1);
+        first_seed = parse_int("--seeds", v.substr(0, dash), 0, v);
+        seeds = parse_int("--seeds", v.substr(dash + 1), first_seed, v) - first_seed + 1;
       } else {
         seeds = parse_int("--seeds", v, 1);
       }
